@@ -1,0 +1,33 @@
+# Thin wrapper over CMake for the user's commands. See README.md.
+BUILD ?= build
+JOBS  ?= $(shell nproc)
+OUT   ?= out
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
+
+.PHONY: all deps configure build test reference clean
+
+all: build
+
+# Debian packages the build needs (root, or sudo when available).
+deps:
+	bash .ci/install-deps
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) $(CMAKE_FLAGS)
+
+configure: $(BUILD)/CMakeCache.txt
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+# The whole test suite (unit, regression). Under a few minutes on 2 cores.
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# The reference case of METHOD 6 to T = 15 revolutions: diagnostics.csv, circulation.csv,
+# loops.csv and summary.json in $(OUT)/two_vortex/.
+reference: build
+	$(BUILD)/kelvin run studies/two_vortex.toml --out $(OUT)/two_vortex
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,23 @@
+# The solver library: physics, particle state, SPH and HPM models, integrators, loops,
+# diagnostics, initial conditions, configuration, and the run loop. One main() (kelvin_main.cpp).
+add_library(kelvin_solver
+  hpm/hpm_model.cpp
+  sph/cell_list.cpp
+  sph/sph_model.cpp
+  integrators.cpp
+  loops.cpp
+  diagnostics.cpp
+  initial.cpp
+  run.cpp
+  config_io.cpp
+  run_output.cpp
+  provenance.cpp
+  atomic_file.cpp
+)
+target_include_directories(kelvin_solver PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(kelvin_solver PUBLIC PkgConfig::FFTW3 Eigen3::Eigen nlohmann_json::nlohmann_json
+                      PRIVATE tomlplusplus::tomlplusplus)
+
+add_executable(kelvin kelvin_main.cpp)
+target_link_libraries(kelvin PRIVATE kelvin_solver CLI11::CLI11)
+set_target_properties(kelvin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,47 @@
+#pragma once
+// The cubic B-spline of METHOD 2 / paper section 5 as a struct of static functions, shared by
+// HPM's spread and gather (cf. Cabana's Spline<Order>):
+//   B(r) = 2/3 - r^2 + |r|^3/2   (|r| <= 1),   (2 - |r|)^3 / 6   (1 < |r| <= 2),   0 beyond.
+// It is C^2, supported on [-2, 2], and its integer translates sum to one.
+#include <cmath>
+
+namespace kelvin {
+
+struct CubicBSpline {
+  static constexpr int width = 4;  // nodes touched per dimension
+
+  static double value(double r) {
+    const double a = std::abs(r);
+    if (a <= 1.0) return 2.0 / 3.0 - a * a + 0.5 * a * a * a;
+    if (a <= 2.0) { const double b = 2.0 - a; return b * b * b / 6.0; }
+    return 0.0;
+  }
+  static double derivative(double r) {
+    const double a = std::abs(r);
+    const double s = r < 0 ? -1.0 : 1.0;
+    if (a <= 1.0) return s * (-2.0 * a + 1.5 * a * a);
+    if (a <= 2.0) { const double b = 2.0 - a; return -s * 0.5 * b * b; }
+    return 0.0;
+  }
+
+  // Stencil for a point at grid coordinate s = (x - x_first_node) / dx: the first of the four
+  // nodes is i0 = floor(s) - 1, and w[j] = B(s - (i0 + j)), dw[j] = B'(s - (i0 + j)).
+  // Written out in t = s - floor(s) in [0, 1) so the four weights sum to one to round-off.
+  static int stencil(double s, double w[4], double dw[4]) {
+    const double fl = std::floor(s);
+    const double t = s - fl;                // distance to node floor(s), in [0,1)
+    const double t2 = t * t, t3 = t2 * t;
+    const double omt = 1.0 - t;
+    w[0] = omt * omt * omt / 6.0;                       // B(t + 1)
+    w[1] = 2.0 / 3.0 - t2 + 0.5 * t3;                   // B(t)
+    w[2] = 2.0 / 3.0 - omt * omt + 0.5 * omt * omt * omt;  // B(1 - t)
+    w[3] = t3 / 6.0;                                    // B(2 - t)
+    dw[0] = -0.5 * omt * omt;                           // B'(t + 1)
+    dw[1] = -2.0 * t + 1.5 * t2;                        // B'(t)
+    dw[2] = 2.0 * omt - 1.5 * omt * omt;                // B'(t - 1)
+    dw[3] = 0.5 * t2;                                   // B'(t - 2)
+    return static_cast<int>(fl) - 1;
+  }
+};
+
+}  // namespace kelvin

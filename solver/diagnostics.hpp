@@ -1,0 +1,26 @@
+#pragma once
+// Global conservation diagnostics (METHOD 5): mass, energy (eq. 3.7 / 5.3), linear momentum,
+// angular momentum (free space), and the available energy used to make energy errors honest.
+#include "solver/model.hpp"
+#include "solver/particles.hpp"
+#include "solver/physics.hpp"
+
+namespace kelvin {
+
+struct Conserved {
+  double mass = 0;
+  double kinetic = 0;    // sum m |u|^2 / 2
+  double potential = 0;  // the model's potential energy of the current field
+  double energy = 0;     // kinetic + potential
+  double px = 0, py = 0; // sum m u
+  double angular = 0;    // sum m (X - centre) x u; NaN in a periodic box (not defined there)
+};
+
+// The model's field must be current for `massive`.
+Conserved conserved_quantities(const Physics& phys, const Model& model, const Particles& massive);
+
+// H(0) - c0 (sum m)^2 / (2 L^2): the energy above that of fluid at rest at the mean depth.
+// Errors relative to H itself look ~1000x smaller than they are (METHOD 5).
+double available_energy(const Physics& phys, double energy, double mass);
+
+}  // namespace kelvin

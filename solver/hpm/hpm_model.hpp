@@ -1,0 +1,63 @@
+#pragma once
+// The Hamiltonian Particle-Mesh method (paper section 5; METHOD 2), as the phases of one
+// field evaluation:
+//   1. spread:      h_ij = dx^-2 sum_k m_k psi_ij(X_k)            (sum_ij h_ij dx^2 = total mass)
+//   2. smooth:      g = S h,  S = (1 - alpha^2 Lap)^-1, symbol 1 / (1 + alpha^2 |k|^2)
+//   3. interpolate: hbar(x) = sum_ij g_ij psi_ij(x)                 (C^2 in x)
+//   4. gradient:    grad hbar(x) = sum_ij g_ij grad psi_ij(x)       (analytic, derivative of B)
+// with psi_ij(x) = B((x - x_i)/dx) B((y - y_j)/dx), B the cubic B-spline, nodes x_i = x0 + i dx.
+// Energy (5.3): H = sum_k m_k |u_k|^2 / 2 + (c0/2) dx^2 sum_ij h_ij g_ij. S is symmetric, so
+// dH/dX_k = c0 m_k grad hbar(X_k): the force -c0 grad hbar is exactly -grad H / m_k.
+//
+// Negative control (METHOD 7 item 1, off by default, deliberately wrong): grid_gradient_force
+// replaces step 4 by central differences of g on the grid interpolated to the point with psi.
+// That field is not a gradient, so the force is no longer -grad H and circulation is lost.
+#include <vector>
+
+#include "solver/config.hpp"
+#include "solver/hpm/fft.hpp"
+#include "solver/model.hpp"
+
+namespace kelvin {
+
+class HpmModel final : public Model {
+ public:
+  HpmModel(const Physics& phys, const HpmOptions& opt, bool grid_gradient_force = false);
+  std::string name() const override { return "hpm"; }
+
+  void update(const Particles& massive) override;
+  void gradient(std::span<const double> x, std::span<const double> y,
+                std::span<double> gx, std::span<double> gy) const override;
+  void depth(std::span<const double> x, std::span<const double> y,
+             std::span<double> h) const override;
+  double potential_energy(const Particles& massive) const override;
+  double resolution_length() const override { return dx_; }
+
+  // The phases, public so that tests and benchmarks can call them one by one.
+  void spread(const Particles& massive);  // fills h (grid depth)
+  void smooth();                          // g = S h
+  void set_grid_depth(std::span<const double> h);  // tests: load h_ij directly, then smooth()
+  const std::vector<double>& grid_depth() const { return h_; }     // h_ij, index i*n + j
+  const std::vector<double>& smoothed_depth() const { return g_; } // g_ij
+  int n() const { return n_; }
+  double dx() const { return dx_; }
+  double alpha() const { return alpha_; }
+  // Fourier symbol of S at integer wavenumbers (mx, my): 1 / (1 + alpha^2 |k|^2), k = 2 pi m / L.
+  double smoothing_symbol(int mx, int my) const;
+
+ private:
+  // Grid coordinate of a point, s = (x - x0)/dx folded into [0, n).
+  double grid_coord_x(double x) const;
+  double grid_coord_y(double y) const;
+
+  Physics phys_;
+  int n_;
+  double dx_, alpha_;
+  bool grid_gradient_force_;
+  std::vector<double> h_, g_;        // n*n
+  std::vector<double> gdx_, gdy_;    // grid gradient (negative control only)
+  std::vector<double> symbol_;       // n * (n/2+1), includes the 1/n^2 FFT normalisation
+  mutable RealFft2d fft_;
+};
+
+}  // namespace kelvin

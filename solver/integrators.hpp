@@ -1,0 +1,67 @@
+#pragma once
+// Time stepping (METHOD 3, paper section 3): the two exactly solvable sub-flows and their
+// compositions, kept as a registry of data {name, order, symplectic, ...} that tests loop over.
+//
+//   kick K(tau):          X fixed, u <- u - tau c0 grad hbar(X)        (hbar frozen: X is)
+//   drift-rotate R(tau):  exact flow of dX/dt = u, du/dt = -f0 J u:
+//                         u <- Q u, X <- X + (I - Q) J^-1 u_old / f0,  Q = rotation by -f0 tau
+//
+// Both maps move massive particles and tracers alike (tracers in the field of the massive
+// particles only). Each conserves the circulation of the absolute velocity u + (f0/2) J X
+// around every closed material loop, so compositions of them do too.
+#include <cstddef>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "solver/config.hpp"
+#include "solver/model.hpp"
+#include "solver/particles.hpp"
+#include "solver/physics.hpp"
+
+namespace kelvin {
+
+// Everything a step acts on. The field of `model` is kept in step with the massive particles'
+// positions: a drift marks it stale and the next kick rebuilds it, so the Strang step spreads
+// once per step (the field after R is reused by the next step's first half kick).
+struct System {
+  Physics phys;          // a copy: reversibility tests flip the sign of f0
+  Model* model = nullptr;
+  Particles* massive = nullptr;
+  Tracers* tracers = nullptr;
+  Controls controls;
+  bool field_current = false;
+  long field_updates = 0;  // counts model->update calls (cost accounting, tests)
+
+  System(const Physics& ph, Model& mdl, Particles& p, Tracers& t, const Controls& c = {});
+  void ensure_field();     // rebuild the field if the massive particles moved
+  // grad hbar at the massive particles and tracers into the scratch arrays below
+  void evaluate_gradients();
+
+  // scratch, sized once
+  std::vector<double> gx, gy, tgx, tgy;
+  Particles stage_p, stage_k1, stage_k2;  // RK4 only
+  Particles stage_t, stage_t1, stage_t2;
+};
+
+// The sub-flows (public for tests and for composing new schemes).
+void kick(System& s, double tau);                 // K(tau); explicit Coriolis under the control
+void drift_rotate(System& s, double tau);         // R(tau); a pure drift under explicit_coriolis
+void drift(System& s, double tau);                // X <- X + tau u (Verlet)
+void kick_implicit_coriolis(System& s, double tau);  // u' = u - tau (c0 grad hbar + f0 J (u + u')/2)
+
+struct IntegratorInfo {
+  std::string_view name;
+  int order;                 // classical order of the one-step map
+  bool symplectic;           // preserves the rotating-frame symplectic form (tested)
+  bool reversible;           // symmetric: step(-dt) inverts step(dt) (tested)
+  int field_updates_per_step;
+  std::string_view description;
+  void (*step)(System&, double dt);
+};
+
+std::span<const IntegratorInfo> integrator_registry();
+// Throws std::invalid_argument naming the known integrators if `name` is not one of them.
+const IntegratorInfo& find_integrator(std::string_view name);
+
+}  // namespace kelvin

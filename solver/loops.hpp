@@ -1,0 +1,33 @@
+#pragma once
+// Material loops carried by zero-mass tracers (METHOD 4, paper section 4, eqs. 4.1 and 4.5).
+// A ring of M tracers, sub-sampled every stride = M / M' points, gives the loop at M' points,
+// so one simulation yields every resolution of a study.
+#include <cstddef>
+#include <vector>
+
+#include "solver/config.hpp"
+#include "solver/particles.hpp"
+#include "solver/physics.hpp"
+
+namespace kelvin {
+
+// Place the rings' tracers (positions only) evenly on their curves: circle point m at angle
+// 2 pi m / M (the first on the +x axis); polyline points evenly in arc length from the first
+// vertex. Returns tracers with rings filled in and velocities zero.
+Tracers make_tracers(const std::vector<RingSpec>& specs);
+
+// C_M = sum_m (u_m + (f0/2) J X_m) . (X_{m+1} - X_{m-1}) / 2, indices cyclic over the
+// sub-sampled points (METHOD 4). With with_rotation = false the (f0/2) J X term is dropped
+// (negative control, METHOD 7 item 3).
+double circulation(const Tracers& t, const Ring& ring, std::size_t M_sub, double f0,
+                   bool with_rotation = true);
+
+struct LoopGeometry {
+  double length = 0;        // sum of segment lengths
+  double area = 0;          // signed shoelace area (counter-clockwise positive)
+  double max_turning = 0;   // largest angle between consecutive segments [rad]
+  double max_segment = 0;   // longest segment
+};
+LoopGeometry loop_geometry(const Tracers& t, const Ring& ring, std::size_t M_sub);
+
+}  // namespace kelvin

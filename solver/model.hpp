@@ -1,0 +1,42 @@
+#pragma once
+// What a particle method supplies to the integrators and diagnostics: a smoothed depth field
+// hbar(x) built from the massive particles, its analytic gradient at arbitrary points, and the
+// potential part of the energy. SPH (paper eqs. 3.2, 3.6, 3.7) and HPM (METHOD 2, eq. 5.3) both
+// implement it; the kick K(tau): u <- u - tau c0 grad hbar(X) is then method-independent.
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "solver/particles.hpp"
+#include "solver/physics.hpp"
+
+namespace kelvin {
+
+class Model {
+ public:
+  virtual ~Model() = default;
+  virtual std::string name() const = 0;
+
+  // Rebuild the depth field from the massive particles' positions (and masses). Must be called
+  // after every change of positions before gradient/depth/potential_energy are used.
+  virtual void update(const Particles& massive) = 0;
+
+  // grad hbar at n points (x[i], y[i]); positions may be unwrapped (folded internally).
+  virtual void gradient(std::span<const double> x, std::span<const double> y,
+                        std::span<double> gx, std::span<double> gy) const = 0;
+
+  // hbar at n points.
+  virtual void depth(std::span<const double> x, std::span<const double> y,
+                     std::span<double> h) const = 0;
+
+  // Potential energy of the current field: HPM (c0/2) dx^2 sum_ij h_ij g_ij (eq. 5.3);
+  // SPH (c0/2) sum_k m_k hbar(X_k), self terms included (eq. 3.7).
+  virtual double potential_energy(const Particles& massive) const = 0;
+
+  // Length used to judge loop resolution (longest segment / dx): the HPM grid spacing, or the
+  // SPH smoothing length.
+  virtual double resolution_length() const = 0;
+};
+
+}  // namespace kelvin

@@ -1,0 +1,36 @@
+#pragma once
+// Particle state as plain structures of arrays (STYLE: state apart from method).
+// Massive particles carry a fixed mass m_k = h0(a_k) dA (METHOD 2); tracers have zero mass,
+// their own position and velocity (METHOD 4, paper eq. 4.1), and are never spread.
+#include <cstddef>
+#include <vector>
+
+namespace kelvin {
+
+struct Particles {
+  std::vector<double> x, y;  // positions [length]; massive particles are kept wrapped into the box
+  std::vector<double> u, v;  // velocities [length/time]
+  std::vector<double> m;     // masses [length^3] (depth x area); empty for tracers
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n, bool with_mass) {
+    x.assign(n, 0.0); y.assign(n, 0.0); u.assign(n, 0.0); v.assign(n, 0.0);
+    m.assign(with_mass ? n : 0, 0.0);
+  }
+};
+
+// A ring: M consecutive tracers [offset, offset + M) forming a closed loop, in order.
+// Sub-sampling every stride-th tracer gives the loop at M / stride points.
+struct Ring {
+  std::size_t offset = 0;
+  std::size_t M = 0;
+  std::vector<std::size_t> sample_M;  // loop resolutions to report; each divides M
+};
+
+struct Tracers {
+  Particles p;              // positions unwrapped (unless a negative control wraps them)
+  std::vector<Ring> rings;
+  std::size_t size() const { return p.size(); }
+};
+
+}  // namespace kelvin

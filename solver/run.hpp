@@ -1,0 +1,69 @@
+#pragma once
+// One run of a case: build the initial state, advance it with the chosen integrator, sample
+// diagnostics, and return everything as a record. No I/O here; writers live in run_output.*.
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "solver/config.hpp"
+
+namespace kelvin {
+
+struct DiagRow {
+  double t = 0;
+  double mass = 0;
+  double kinetic = 0, potential = 0, energy = 0;
+  double energy_rel_error = 0;  // (H(t) - H(0)) / available energy (METHOD 5)
+  double px = 0, py = 0;        // linear momentum sum m u
+  double angular = 0;           // angular momentum sum m (X x u) about the domain centre; NaN if periodic
+};
+
+struct CirculationRow {
+  double t = 0;
+  std::size_t ring = 0;
+  std::size_t M = 0;
+  double circulation = 0;
+  double rel_error = 0;  // e_M(t) = (C_M(t) - C_M(0)) / C_M(0)
+};
+
+struct LoopRow {
+  double t = 0;
+  std::size_t ring = 0;
+  std::size_t M = 0;
+  double length = 0;           // sum of segment lengths
+  double area = 0;             // signed enclosed area (shoelace; positive counter-clockwise)
+  double max_turning = 0;      // largest turning angle between consecutive segments [rad]
+  double max_segment_dx = 0;   // longest segment / the model's resolution length
+};
+
+struct RunRecord {
+  RunConfig config;
+  std::vector<DiagRow> diagnostics;        // every diagnostics_every steps, plus t = 0 and the end
+  std::vector<CirculationRow> circulation; // t = 0 and every output time
+  std::vector<LoopRow> loops;              // t = 0 and every output time
+  double available_energy = 0;             // H(0) - c0 (sum m)^2 / (2 L^2)
+  double max_energy_rel_error = 0;         // max over sampled times of |H(t) - H(0)| / available
+  double resolution_length = 0;
+  std::size_t n_particles = 0, n_tracers = 0;
+  long steps = 0;
+  double wall_seconds = 0;
+  double steps_per_second = 0;
+};
+
+// Called after every step with (steps done, steps total, simulated time).
+using ProgressFn = std::function<void(long, long, double)>;
+
+// Validates nothing: the caller passes a configuration accepted by validate_config().
+RunRecord run_case(const RunConfig& cfg, const ProgressFn& progress = {});
+
+}  // namespace kelvin
+
+#include <memory>
+
+#include "solver/model.hpp"
+
+namespace kelvin {
+// The configured particle method (HPM or SPH with its kernel), not yet updated.
+std::unique_ptr<Model> make_model(const RunConfig& cfg);
+}  // namespace kelvin

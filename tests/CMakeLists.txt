@@ -1,0 +1,23 @@
+# GoogleTest suites, one executable per file, discovered into CTest with labels:
+#   unit        building blocks (splines, kernels, models, integrators, config)
+#   regression  short whole runs checked against properties known in advance
+include(GoogleTest)
+
+function(kelvin_test name label)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE kelvin_solver GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    KELVIN_EXE="$<TARGET_FILE:kelvin>" KELVIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+kelvin_test(test_bspline unit)
+kelvin_test(test_hpm unit)
+kelvin_test(test_sph_kernels unit)
+kelvin_test(test_sph_model unit)
+kelvin_test(test_integrators unit)
+kelvin_test(test_config unit)
+kelvin_test(test_cli regression)
+add_dependencies(test_cli kelvin)
+kelvin_test(test_wave regression)
+kelvin_test(test_circulation regression)

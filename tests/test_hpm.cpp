@@ -1,0 +1,141 @@
+// HPM building blocks (METHOD 2, paper section 5): spreading conserves mass, smoothing is the
+// Fourier symbol 1/(1 + alpha^2 |k|^2), the gradient is that of the interpolant, and the force
+// is exactly -grad H (eq. 5.3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "solver/hpm/hpm_model.hpp"
+
+using namespace kelvin;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+// Jittered lattice of n x n particles with non-uniform masses, some outside the box (unwrapped).
+Particles jittered(const Physics& ph, int n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> j(-0.4, 0.4), m(0.5, 1.5);
+  Particles p;
+  p.resize(static_cast<std::size_t>(n) * n, true);
+  const double dp = ph.L / n;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) {
+      const std::size_t k = static_cast<std::size_t>(a) * n + b;
+      p.x[k] = ph.x0 + (a + 0.5 + j(rng)) * dp;
+      p.y[k] = ph.y0 + (b + 0.5 + j(rng)) * dp;
+      p.m[k] = m(rng) * dp * dp;
+    }
+  return p;
+}
+}  // namespace
+
+TEST(Hpm, SpreadingConservesMass) {
+  Physics ph;
+  HpmModel model(ph, HpmOptions{16, 2.0});
+  Particles p = jittered(ph, 40, 1);
+  p.x[0] += 3 * ph.L;  // far outside the box: folded with floor
+  p.y[1] -= 2 * ph.L;
+  model.spread(p);
+  double mass = 0, grid = 0;
+  for (double m : p.m) mass += m;
+  for (double h : model.grid_depth()) grid += h;
+  grid *= model.dx() * model.dx();
+  EXPECT_NEAR(grid / mass, 1.0, 1e-14);
+}
+
+TEST(Hpm, SmoothingMatchesFourierSymbolOnSingleModes) {
+  Physics ph;
+  const int n = 16;
+  HpmModel model(ph, HpmOptions{n, 2.0});
+  for (auto [mx, my] : std::vector<std::pair<int, int>>{{0, 0}, {1, 0}, {0, 3}, {2, -5}, {8, 0}, {7, 7}}) {
+    std::vector<double> h(n * n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) h[i * n + j] = 1.0 + std::cos(2 * kPi * (mx * i + my * j) / n + 0.3);
+    model.set_grid_depth(h);
+    model.smooth();
+    const double s = model.smoothing_symbol(mx, my);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        ASSERT_NEAR(model.smoothed_depth()[i * n + j], 1.0 + s * (h[i * n + j] - 1.0), 1e-14)
+            << "mode (" << mx << "," << my << ")";
+  }
+  // alpha = 2 dx: the symbol at the first mode of the 2 pi box is 1/(1 + (4 pi/16)^2).
+  EXPECT_NEAR(model.smoothing_symbol(1, 0), 1.0 / (1.0 + std::pow(4 * kPi / 16, 2)), 1e-15);
+}
+
+TEST(Hpm, GradientIsTheDerivativeOfTheInterpolant) {
+  Physics ph;
+  HpmModel model(ph, HpmOptions{16, 2.0});
+  Particles p = jittered(ph, 32, 2);
+  model.update(p);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> d(-4, 4);
+  const double eps = 1e-5;
+  for (int t = 0; t < 50; ++t) {
+    const double x = d(rng), y = d(rng);
+    double gx, gy;
+    model.gradient(std::span(&x, 1), std::span(&y, 1), std::span(&gx, 1), std::span(&gy, 1));
+    const double xs[4] = {x + eps, x - eps, x, x}, ys[4] = {y, y, y + eps, y - eps};
+    double h[4];
+    model.depth(xs, ys, h);
+    // Central differences of a C^2 piecewise cubic: error eps^2 |hbar'''| / 6 ~ 1e-10 here.
+    EXPECT_NEAR(gx, (h[0] - h[1]) / (2 * eps), 1e-8);
+    EXPECT_NEAR(gy, (h[2] - h[3]) / (2 * eps), 1e-8);
+  }
+}
+
+// Force = -grad H: central differences of the potential energy with respect to one particle's
+// position equal c0 m_k grad hbar(X_k). With E ~ 30 and eps = 1e-5 round-off contributes
+// ~1e-16 * 30 / 1e-5 = 3e-10 absolute against derivatives ~1e-2, and truncation
+// eps^2 |d^3 E| ~ 1e-10: relative agreement 1e-6 is a bound with two orders to spare.
+TEST(Hpm, ForceIsMinusGradientOfEnergy) {
+  Physics ph;
+  HpmModel model(ph, HpmOptions{16, 2.0});
+  Particles p = jittered(ph, 32, 4);
+  // Give the field structure: a depth bump so gradients are not tiny.
+  for (std::size_t k = 0; k < p.size(); ++k) p.m[k] *= 1.0 + 0.3 * std::exp(-(p.x[k] * p.x[k] + p.y[k] * p.y[k]));
+  const double eps = 1e-5;
+  double worst = 0;
+  for (std::size_t k : {std::size_t{0}, std::size_t{17}, std::size_t{500}, std::size_t{1023}}) {
+    model.update(p);
+    double gx, gy;
+    model.gradient(std::span(&p.x[k], 1), std::span(&p.y[k], 1), std::span(&gx, 1), std::span(&gy, 1));
+    const double fx = ph.c0 * p.m[k] * gx, fy = ph.c0 * p.m[k] * gy;
+    auto energy_at = [&](double dx, double dy) {
+      Particles q = p;
+      q.x[k] += dx;
+      q.y[k] += dy;
+      model.update(q);
+      return model.potential_energy(q);
+    };
+    const double dEx = (energy_at(eps, 0) - energy_at(-eps, 0)) / (2 * eps);
+    const double dEy = (energy_at(0, eps) - energy_at(0, -eps)) / (2 * eps);
+    const double scale = std::hypot(fx, fy);
+    ASSERT_GT(scale, 1e-4);
+    worst = std::max({worst, std::abs(dEx - fx) / scale, std::abs(dEy - fy) / scale});
+  }
+  EXPECT_LT(worst, 1e-6);
+  RecordProperty("worst_relative_mismatch", std::to_string(worst));
+}
+
+TEST(Hpm, GridGradientControlIsNotTheGradient) {
+  // The negative control must differ measurably from the analytic gradient (else it tests nothing).
+  Physics ph;
+  Particles p = jittered(ph, 32, 5);
+  HpmModel good(ph, HpmOptions{16, 2.0}), bad(ph, HpmOptions{16, 2.0}, true);
+  good.update(p);
+  bad.update(p);
+  std::vector<double> g1x(p.size()), g1y(p.size()), g2x(p.size()), g2y(p.size());
+  good.gradient(p.x, p.y, g1x, g1y);
+  bad.gradient(p.x, p.y, g2x, g2y);
+  double diff = 0, norm = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    diff += std::pow(g1x[k] - g2x[k], 2) + std::pow(g1y[k] - g2y[k], 2);
+    norm += g1x[k] * g1x[k] + g1y[k] * g1y[k];
+  }
+  EXPECT_GT(std::sqrt(diff / norm), 1e-3);
+  EXPECT_LT(std::sqrt(diff / norm), 0.5);  // but still an approximation of it
+}

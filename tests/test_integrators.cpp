@@ -1,0 +1,233 @@
+// Integrators (METHOD 3): every entry of the registry is checked for what it claims.
+//   - reversibility: n steps, flip velocities and f0, n steps, back to the start;
+//   - symplecticity: the step's Jacobian D preserves the rotating-frame two-form,
+//     D^T W D = W with W = [[-m f0 J, -m I], [m I, 0]] per particle (z = (X, u));
+//   - energy error of order 2 (Strang, Verlet) and 4 (Yoshida) in dt;
+//   - RK4 drifts secularly where Strang stays bounded;
+//   - SPH with f0 = 0 conserves linear momentum, and in free space angular momentum, to round-off.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "test_support.hpp"
+
+using namespace kelvin;
+using kelvin::testing::Sim;
+using kelvin::testing::small_two_vortex;
+
+TEST(Integrators, RegistryIsConsistent) {
+  const auto reg = integrator_registry();
+  ASSERT_GE(reg.size(), 4u);
+  for (std::size_t i = 0; i < reg.size(); ++i) {
+    EXPECT_GT(reg[i].order, 0);
+    EXPECT_NE(reg[i].step, nullptr);
+    EXPECT_EQ(&find_integrator(reg[i].name), &reg[i]);
+    for (std::size_t j = i + 1; j < reg.size(); ++j) EXPECT_NE(reg[i].name, reg[j].name);
+  }
+  EXPECT_EQ(find_integrator("strang").order, 2);
+  EXPECT_THROW(find_integrator("leapfrog2"), std::invalid_argument);
+}
+
+TEST(Integrators, FieldUpdatesPerStepAsDeclared) {
+  for (const auto& it : integrator_registry()) {
+    Sim s(small_two_vortex(32, 16));
+    s.steps(it, 0.01, 1);  // the first step builds the initial field
+    const long before = s.sys->field_updates;
+    s.steps(it, 0.01, 5);
+    EXPECT_EQ(s.sys->field_updates - before, 5 * it.field_updates_per_step) << it.name;
+  }
+}
+
+TEST(Integrators, TimeReversible) {
+  for (const auto& it : integrator_registry()) {
+    if (!it.reversible) continue;
+    Sim s(small_two_vortex(32, 16));
+    const Particles p0 = s.p;
+    const Particles t0 = s.tr.p;
+    s.steps(it, 0.01, 100);
+    double moved = 0;
+    for (std::size_t k = 0; k < s.tr.size(); ++k) moved = std::max(moved, std::abs(s.tr.p.x[k] - t0.x[k]));
+    ASSERT_GT(moved, 0.05) << "the flow must actually move for the test to mean anything";
+    for (Particles* q : {&s.p, &s.tr.p})
+      for (std::size_t k = 0; k < q->size(); ++k) { q->u[k] = -q->u[k]; q->v[k] = -q->v[k]; }
+    s.sys->phys.f0 = -s.sys->phys.f0;
+    s.steps(it, 0.01, 100);
+    double err = 0;
+    for (std::size_t k = 0; k < s.p.size(); ++k)
+      err = std::max({err, std::abs(s.cfg.physics.min_image(s.p.x[k] - p0.x[k])),
+                      std::abs(s.cfg.physics.min_image(s.p.y[k] - p0.y[k])),
+                      std::abs(s.p.u[k] + p0.u[k]), std::abs(s.p.v[k] + p0.v[k])});
+    for (std::size_t k = 0; k < s.tr.size(); ++k)
+      err = std::max({err, std::abs(s.tr.p.x[k] - t0.x[k]), std::abs(s.tr.p.y[k] - t0.y[k])});
+    EXPECT_LT(err, 1e-12) << it.name;
+    RecordProperty(std::string(it.name) + "_reversal_error", std::to_string(err));
+  }
+}
+
+namespace {
+// The step map z -> z' on massive particles only (z = (x_k, y_k, u_k, v_k) stacked).
+Eigen::VectorXd step_map(const RunConfig& cfg, const Particles& start, const IntegratorInfo& it,
+                         double dt, const Eigen::VectorXd& z) {
+  auto model = make_model(cfg);
+  Particles p = start;
+  const std::size_t n = p.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    p.x[k] = z[4 * k]; p.y[k] = z[4 * k + 1]; p.u[k] = z[4 * k + 2]; p.v[k] = z[4 * k + 3];
+  }
+  Tracers none;
+  System sys(cfg.physics, *model, p, none);
+  it.step(sys, dt);
+  Eigen::VectorXd out(4 * n);
+  // Unwrap: the map is smooth in unwrapped coordinates; undo any fold relative to the input.
+  for (std::size_t k = 0; k < n; ++k) {
+    out[4 * k] = z[4 * k] + cfg.physics.min_image(p.x[k] - z[4 * k]);
+    out[4 * k + 1] = z[4 * k + 1] + cfg.physics.min_image(p.y[k] - z[4 * k + 1]);
+    out[4 * k + 2] = p.u[k];
+    out[4 * k + 3] = p.v[k];
+  }
+  return out;
+}
+}  // namespace
+
+// D^T W D - W for each integrator on 16 particles with a large step (dt = 0.1, omega dt ~ 1),
+// where RK4's symplecticity defect is of order one. The Jacobian comes from central differences
+// (eps = 1e-6: truncation ~1e-12, round-off ~1e-10), so "symplectic" means a defect below 1e-6.
+TEST(Integrators, SymplecticWhereClaimed) {
+  RunConfig cfg = small_two_vortex(4, 8);
+  cfg.rings.clear();
+  cfg.initial.q_amp = 1.0;
+  Sim s(cfg);
+  const std::size_t n = s.p.size();
+  Eigen::VectorXd z(4 * n);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> jit(-0.3, 0.3);
+  for (std::size_t k = 0; k < n; ++k) {
+    z[4 * k] = s.p.x[k] + jit(rng); z[4 * k + 1] = s.p.y[k] + jit(rng);
+    z[4 * k + 2] = s.p.u[k] + jit(rng); z[4 * k + 3] = s.p.v[k] + jit(rng);
+  }
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(4 * n, 4 * n);
+  const double f0 = cfg.physics.f0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double m = s.p.m[k];
+    const int b = static_cast<int>(4 * k);
+    // -m f0 J = [[0, m f0], [-m f0, 0]] in the (x, y) block
+    W(b, b + 1) = m * f0; W(b + 1, b) = -m * f0;
+    W(b, b + 2) = -m; W(b + 1, b + 3) = -m;
+    W(b + 2, b) = m; W(b + 3, b + 1) = m;
+  }
+  const double dt = 0.1, eps = 1e-6;
+  for (const auto& it : integrator_registry()) {
+    Eigen::MatrixXd D(4 * n, 4 * n);
+    for (std::size_t c = 0; c < 4 * n; ++c) {
+      Eigen::VectorXd zp = z, zm = z;
+      zp[c] += eps; zm[c] -= eps;
+      D.col(c) = (step_map(cfg, s.p, it, dt, zp) - step_map(cfg, s.p, it, dt, zm)) / (2 * eps);
+    }
+    const double defect = (D.transpose() * W * D - W).cwiseAbs().maxCoeff() / W.cwiseAbs().maxCoeff();
+    RecordProperty(std::string(it.name) + "_symplectic_defect", std::to_string(defect));
+    if (it.symplectic) EXPECT_LT(defect, 1e-6) << it.name;
+    else EXPECT_GT(defect, 1e-4) << it.name << " is listed as not symplectic but looks symplectic";
+  }
+}
+
+namespace {
+double max_energy_error(const IntegratorInfo& it, double dt, double t_end, int n_side = 32, int grid = 16) {
+  Sim s(small_two_vortex(n_side, grid));
+  s.cfg.rings.clear();
+  const Conserved q0 = s.conserved();
+  const double avail = available_energy(s.cfg.physics, q0.energy, q0.mass);
+  double worst = 0;
+  const long n = std::lround(t_end / dt);
+  for (long i = 0; i < n; ++i) {
+    it.step(*s.sys, dt);
+    worst = std::max(worst, std::abs(s.conserved().energy - q0.energy) / avail);
+  }
+  return worst;
+}
+}  // namespace
+
+// Largest energy error over one revolution, relative to the available energy, at dt and dt/2:
+// the ratio is 2^order in the asymptotic range. Tolerance +-15% of 2^order: the error of a
+// symplectic scheme oscillates, and its maximum over a finite window converges to the
+// asymptotic constant only up to terms of relative size O(dt^2).
+TEST(Integrators, EnergyErrorOrder) {
+  for (const auto& it : integrator_registry()) {
+    if (it.name == "rk4") continue;  // RK4's error is secular; see the drift test
+    const double dt = it.order == 4 ? 0.04 : 0.02;
+    const double e1 = max_energy_error(it, dt, 2.0);
+    const double e2 = max_energy_error(it, dt / 2, 2.0);
+    const double ratio = e1 / e2, expect = std::pow(2.0, it.order);
+    RecordProperty(std::string(it.name) + "_energy_ratio", std::to_string(ratio));
+    EXPECT_NEAR(ratio, expect, 0.15 * expect) << it.name << " e(dt)=" << e1 << " e(dt/2)=" << e2;
+  }
+}
+
+// Over 20 revolutions at a coarse step RK4's energy error grows roughly linearly in time
+// (monotone dissipation), while Strang's stays within its bounded oscillation.
+TEST(Integrators, Rk4DriftsStrangStaysBounded) {
+  auto run = [](const IntegratorInfo& it, double& first_half, double& second_half, double& end_err) {
+    Sim s(small_two_vortex(32, 16));
+    s.cfg.rings.clear();
+    const Conserved q0 = s.conserved();
+    const double avail = available_energy(s.cfg.physics, q0.energy, q0.mass);
+    const double dt = 0.05;
+    const long n = std::lround(40.0 / dt);
+    first_half = second_half = 0;
+    for (long i = 1; i <= n; ++i) {
+      it.step(*s.sys, dt);
+      const double e = (s.conserved().energy - q0.energy) / avail;
+      (i <= n / 2 ? first_half : second_half) = std::max(i <= n / 2 ? first_half : second_half, std::abs(e));
+      end_err = e;
+    }
+  };
+  double f1, f2, fe, g1, g2, ge;
+  run(find_integrator("rk4"), f1, f2, fe);
+  run(find_integrator("strang"), g1, g2, ge);
+  RecordProperty("rk4_first_second", std::to_string(f1) + " " + std::to_string(f2));
+  RecordProperty("strang_first_second", std::to_string(g1) + " " + std::to_string(g2));
+  EXPECT_GT(f2, 1.6 * f1) << "RK4 should drift secularly";
+  EXPECT_LT(g2, 1.5 * g1) << "Strang should stay bounded";
+}
+
+namespace {
+// A periodic or free-space SPH run with f0 = 0, random masses and velocities.
+std::unique_ptr<Sim> sph_free_run(bool periodic) {
+  RunConfig c;
+  c.method = MethodKind::sph;
+  c.physics.periodic = periodic;
+  c.physics.f0 = 0;
+  c.n_side = 16;
+  c.initial.kind = InitialKind::rest;
+  auto s = std::make_unique<Sim>(c);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> d(-0.5, 0.5);
+  for (std::size_t k = 0; k < s->p.size(); ++k) {
+    s->p.m[k] *= 1 + 0.5 * d(rng);
+    s->p.u[k] = 0.3 + d(rng);
+    s->p.v[k] = -0.2 + d(rng);
+  }
+  return s;
+}
+}  // namespace
+
+TEST(Conservation, SphLinearMomentumWithoutRotation) {
+  for (bool periodic : {true, false}) {
+    auto sp = sph_free_run(periodic);
+    Sim& s = *sp;
+    const Conserved q0 = s.conserved();
+    double scale = 0;
+    for (std::size_t k = 0; k < s.p.size(); ++k) scale += s.p.m[k] * std::hypot(s.p.u[k], s.p.v[k]);
+    s.steps(find_integrator("strang"), 0.005, 100);
+    const Conserved q = s.conserved();
+    EXPECT_LT(std::abs(q.px - q0.px) / scale, 1e-13) << (periodic ? "periodic" : "free");
+    EXPECT_LT(std::abs(q.py - q0.py) / scale, 1e-13) << (periodic ? "periodic" : "free");
+    if (!periodic) {
+      double lscale = 0;
+      for (std::size_t k = 0; k < s.p.size(); ++k)
+        lscale += s.p.m[k] * std::hypot(s.p.x[k], s.p.y[k]) * std::hypot(s.p.u[k], s.p.v[k]);
+      EXPECT_LT(std::abs(q.angular - q0.angular) / lscale, 1e-13);
+    }
+  }
+}
