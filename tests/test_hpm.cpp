@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <cstdio>
 #include <random>
 
 #include "solver/hpm/hpm_model.hpp"
@@ -88,16 +89,18 @@ TEST(Hpm, GradientIsTheDerivativeOfTheInterpolant) {
 }
 
 // Force = -grad H: central differences of the potential energy with respect to one particle's
-// position equal c0 m_k grad hbar(X_k). With E ~ 30 and eps = 1e-5 round-off contributes
-// ~1e-16 * 30 / 1e-5 = 3e-10 absolute against derivatives ~1e-2, and truncation
-// eps^2 |d^3 E| ~ 1e-10: relative agreement 1e-6 is a bound with two orders to spare.
+// position equal c0 m_k grad hbar(X_k). The error of the difference quotient has two parts,
+// measured on this case: truncation, proportional to eps^2 (1.2e-6 relative at eps = 1e-3), and
+// round-off, proportional to 1/eps (E ~ 800 carries ~1e-13 of summation and FFT round-off,
+// 9e-7 relative at eps = 1e-5). They balance near eps = 1e-4 at ~5e-8; the bound 1e-6 leaves
+// a factor 20 and would still catch a force that is off by one part in a million.
 TEST(Hpm, ForceIsMinusGradientOfEnergy) {
   Physics ph;
   HpmModel model(ph, HpmOptions{16, 2.0});
   Particles p = jittered(ph, 32, 4);
   // Give the field structure: a depth bump so gradients are not tiny.
   for (std::size_t k = 0; k < p.size(); ++k) p.m[k] *= 1.0 + 0.3 * std::exp(-(p.x[k] * p.x[k] + p.y[k] * p.y[k]));
-  const double eps = 1e-5;
+  const double eps = 1e-4;
   double worst = 0;
   for (std::size_t k : {std::size_t{0}, std::size_t{17}, std::size_t{500}, std::size_t{1023}}) {
     model.update(p);
@@ -119,6 +122,7 @@ TEST(Hpm, ForceIsMinusGradientOfEnergy) {
   }
   EXPECT_LT(worst, 1e-6);
   RecordProperty("worst_relative_mismatch", std::to_string(worst));
+  std::printf("worst relative mismatch %.3e\n", worst);
 }
 
 TEST(Hpm, GridGradientControlIsNotTheGradient) {

@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "test_support.hpp"
@@ -91,9 +94,11 @@ Eigen::VectorXd step_map(const RunConfig& cfg, const Particles& start, const Int
 }
 }  // namespace
 
-// D^T W D - W for each integrator on 16 particles with a large step (dt = 0.1, omega dt ~ 1),
-// where RK4's symplecticity defect is of order one. The Jacobian comes from central differences
-// (eps = 1e-6: truncation ~1e-12, round-off ~1e-10), so "symplectic" means a defect below 1e-6.
+// D^T W D - W, relative to max |W|, for each integrator on 16 particles with a large step
+// (dt = 0.1). The Jacobian comes from central differences (eps = 1e-6: truncation ~1e-12,
+// round-off ~1e-10), so "symplectic" means a defect below 1e-8 and "not symplectic" one above
+// 1e-6; measured: Strang and Yoshida at the noise floor, RK4 3e-5, Verlet 3e-3 (its midpoint
+// Coriolis kick is not a symplectic map of this two-form, although the step is reversible).
 TEST(Integrators, SymplecticWhereClaimed) {
   RunConfig cfg = small_two_vortex(4, 8);
   cfg.rings.clear();
@@ -127,8 +132,9 @@ TEST(Integrators, SymplecticWhereClaimed) {
     }
     const double defect = (D.transpose() * W * D - W).cwiseAbs().maxCoeff() / W.cwiseAbs().maxCoeff();
     RecordProperty(std::string(it.name) + "_symplectic_defect", std::to_string(defect));
-    if (it.symplectic) EXPECT_LT(defect, 1e-6) << it.name;
-    else EXPECT_GT(defect, 1e-4) << it.name << " is listed as not symplectic but looks symplectic";
+    std::printf("%-8s symplecticity defect %.3e\n", std::string(it.name).c_str(), defect);
+    if (it.symplectic) EXPECT_LT(defect, 1e-8) << it.name;
+    else EXPECT_GT(defect, 1e-6) << it.name << " is listed as not symplectic but looks symplectic";
   }
 }
 
@@ -155,40 +161,49 @@ double max_energy_error(const IntegratorInfo& it, double dt, double t_end, int n
 TEST(Integrators, EnergyErrorOrder) {
   for (const auto& it : integrator_registry()) {
     if (it.name == "rk4") continue;  // RK4's error is secular; see the drift test
-    const double dt = it.order == 4 ? 0.04 : 0.02;
+    const double dt = it.order == 4 ? 0.04 : 0.01;
     const double e1 = max_energy_error(it, dt, 2.0);
     const double e2 = max_energy_error(it, dt / 2, 2.0);
     const double ratio = e1 / e2, expect = std::pow(2.0, it.order);
     RecordProperty(std::string(it.name) + "_energy_ratio", std::to_string(ratio));
+    std::printf("%-8s max energy error %.3e at dt = %g, %.3e at dt/2: ratio %.3f\n",
+                std::string(it.name).c_str(), e1, dt, e2, ratio);
     EXPECT_NEAR(ratio, expect, 0.15 * expect) << it.name << " e(dt)=" << e1 << " e(dt/2)=" << e2;
   }
 }
 
-// Over 20 revolutions at a coarse step RK4's energy error grows roughly linearly in time
-// (monotone dissipation), while Strang's stays within its bounded oscillation.
+// Over 20 revolutions at a coarse step (dt = 0.05) on the two-vortex case with 16 particles
+// per cell, the largest energy error in each quarter of the run: RK4's grows linearly (measured
+// 2.8e-7, 5.6e-7, 8.3e-7, 1.1e-6: monotone dissipation), Strang's stays at one level
+// (1.27e-4, 1.20e-4, 1.22e-4, 1.23e-4), although it is larger. With 4 particles per cell
+// Strang's error level itself rises as energy moves into particle-scale noise (its dt^2
+// modified-energy offset grows with the noise), so the test uses the better-resolved case.
 TEST(Integrators, Rk4DriftsStrangStaysBounded) {
-  auto run = [](const IntegratorInfo& it, double& first_half, double& second_half, double& end_err) {
-    Sim s(small_two_vortex(32, 16));
-    s.cfg.rings.clear();
+  auto quarters = [](const IntegratorInfo& it) {
+    Sim s(small_two_vortex(64, 16));
     const Conserved q0 = s.conserved();
     const double avail = available_energy(s.cfg.physics, q0.energy, q0.mass);
     const double dt = 0.05;
     const long n = std::lround(40.0 / dt);
-    first_half = second_half = 0;
+    std::array<double, 4> m{};
     for (long i = 1; i <= n; ++i) {
       it.step(*s.sys, dt);
-      const double e = (s.conserved().energy - q0.energy) / avail;
-      (i <= n / 2 ? first_half : second_half) = std::max(i <= n / 2 ? first_half : second_half, std::abs(e));
-      end_err = e;
+      const double e = std::abs(s.conserved().energy - q0.energy) / avail;
+      double& q = m[static_cast<std::size_t>(4 * (i - 1) / n)];
+      q = std::max(q, e);
     }
+    std::printf("%-8s max energy error by quarter: %.3e %.3e %.3e %.3e\n", std::string(it.name).c_str(),
+                m[0], m[1], m[2], m[3]);
+    return m;
   };
-  double f1, f2, fe, g1, g2, ge;
-  run(find_integrator("rk4"), f1, f2, fe);
-  run(find_integrator("strang"), g1, g2, ge);
-  RecordProperty("rk4_first_second", std::to_string(f1) + " " + std::to_string(f2));
-  RecordProperty("strang_first_second", std::to_string(g1) + " " + std::to_string(g2));
-  EXPECT_GT(f2, 1.6 * f1) << "RK4 should drift secularly";
-  EXPECT_LT(g2, 1.5 * g1) << "Strang should stay bounded";
+  const auto rk = quarters(find_integrator("rk4"));
+  const auto st = quarters(find_integrator("strang"));
+  EXPECT_GT(rk[3], 3.0 * rk[0]) << "RK4 should drift secularly";
+  EXPECT_GT(rk[2], rk[1]);
+  EXPECT_GT(rk[1], rk[0]);
+  const double lo = *std::min_element(st.begin(), st.end());
+  const double hi = *std::max_element(st.begin(), st.end());
+  EXPECT_LT(hi, 1.3 * lo) << "Strang should stay bounded";
 }
 
 namespace {

@@ -8,7 +8,7 @@
 // T(k) again. So K(k) = T(k)^2 / (1 + alpha^2 |k|^2). Neglected: aliases of the particle lattice
 // (modes k + 2 pi p / dp, p != 0) that fold back onto k on the grid; with 2 particles per cell
 // side their weight is sinc^4 at ~2 pi, below 1e-7 relative.
-// Tolerance 1e-3 on omega: Strang's phase error is (omega dt)^2 / 24 ~ 2e-5 at dt = 0.0025, the
+// Tolerance 2e-4 on omega: Strang's phase error is (omega dt)^2 / 24 <= 5e-5 at dt = 0.0025, the
 // zero-crossing interpolation adds less, and the amplitude 1e-4 makes nonlinear shifts ~1e-8.
 // The continuous relation (K = 1) is 3-15% off for these modes, far outside the tolerance.
 #include <gtest/gtest.h>
@@ -82,7 +82,7 @@ TEST(Wave, FrequencyMatchesDiscreteDispersionRelation) {
     const double omega = measured_omega(mx, my, predicted, continuous);
     RecordProperty("omega_" + std::to_string(mx) + std::to_string(my),
                    std::to_string(omega) + " predicted " + std::to_string(predicted));
-    EXPECT_NEAR(omega / predicted, 1.0, 1e-3) << "mode (" << mx << "," << my << ")";
+    EXPECT_NEAR(omega / predicted, 1.0, 2e-4) << "mode (" << mx << "," << my << ")";
     // The test can tell the discrete relation from the continuous one.
     EXPECT_GT(std::abs(continuous / predicted - 1.0), 2e-2);
   }
