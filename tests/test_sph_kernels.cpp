@@ -102,7 +102,8 @@ TYPED_TEST(SphKernels, UnitIntegral) {
 
 // Independent 2-D check: midpoint rule on a Cartesian grid (spacing hs/40, arbitrary offset).
 // The kernels are C^2 with compact support (the Gaussian C^0 at its cut-off), so the error is a
-// high power of the spacing; measured ~1e-11 or less. Bound used: 1e-8.
+// high power of the spacing; measured 1.8e-10 (Wendland), 3.0e-10 (M4), 4.9e-9 (Gaussian).
+// Bound used: 1e-8.
 TYPED_TEST(SphKernels, CartesianIntegral) {
   using K = TypeParam;
   const double hs = 0.7;

@@ -43,6 +43,7 @@ void CellList::build(const Physics& physics, std::span<const double> x, std::spa
     throw std::invalid_argument(msg.str());
   }
   physics_ = physics;
+  inv_L_ = 1.0 / physics.L;
   support_ = support;
   support2_ = support * support;
 

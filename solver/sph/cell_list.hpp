@@ -65,9 +65,16 @@ class CellList {
  private:
   int cell_x(double x) const;  // cell column of an indexed (folded) position, clamped
   int cell_y(double y) const;
+  // Physics::min_image with d * (1/L) instead of d / L (the division was ~45% of the pair loop).
+  // For folded points |d| < L, and the two differ only when d / L rounds across a half-integer,
+  // i.e. |d| ~ L/2 > support: then both results exceed the support and the pair is dropped
+  // either way. Every pair visited therefore gets bitwise the separation of Physics::min_image
+  // (still exactly odd in d, so pair forces stay antisymmetric).
+  double fast_min_image(double d) const { return d - physics_.L * std::nearbyint(d * inv_L_); }
 
   Physics physics_;
   double support_ = 0, support2_ = 0;
+  double inv_L_ = 1;
   bool brute_force_ = true;
   double cell_size_ = 0, inv_cell_ = 0;
   double xmin_ = 0, ymin_ = 0;  // lower-left corner of cell (0, 0)
@@ -116,8 +123,8 @@ void CellList::for_each_neighbour(double xq, double yq, Fn&& fn) const {
         const std::size_t c = static_cast<std::size_t>(c_y) * static_cast<std::size_t>(nx_) +
                               static_cast<std::size_t>(c_x);
         for (std::size_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-          const double dx = physics_.min_image(xw - xs_[s]);
-          const double dy = physics_.min_image(yw - ys_[s]);
+          const double dx = fast_min_image(xw - xs_[s]);
+          const double dy = fast_min_image(yw - ys_[s]);
           const double r2 = dx * dx + dy * dy;
           if (r2 < support2_) fn(index_[s], dx, dy, r2);
         }
