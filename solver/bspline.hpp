@@ -24,22 +24,27 @@ struct CubicBSpline {
     return 0.0;
   }
 
+  // The four weights and derivatives for offset t = s - floor(s) in [0, 1): w[j] = B(t + 1 - j),
+  // dw[j] = B'(t + 1 - j), for the nodes floor(s) - 1 + j.
+  static void weights(double t, double w[4], double dw[4]) {
+    const double t2 = t * t, t3 = t2 * t;
+    const double omt = 1.0 - t;
+    w[0] = omt * omt * omt / 6.0;
+    w[1] = 2.0 / 3.0 - t2 + 0.5 * t3;
+    w[2] = 2.0 / 3.0 - omt * omt + 0.5 * omt * omt * omt;
+    w[3] = t3 / 6.0;
+    dw[0] = -0.5 * omt * omt;
+    dw[1] = -2.0 * t + 1.5 * t2;
+    dw[2] = 2.0 * omt - 1.5 * omt * omt;
+    dw[3] = 0.5 * t2;
+  }
+
   // Stencil for a point at grid coordinate s = (x - x_first_node) / dx: the first of the four
   // nodes is i0 = floor(s) - 1, and w[j] = B(s - (i0 + j)), dw[j] = B'(s - (i0 + j)).
   // Written out in t = s - floor(s) in [0, 1) so the four weights sum to one to round-off.
   static int stencil(double s, double w[4], double dw[4]) {
     const double fl = std::floor(s);
-    const double t = s - fl;                // distance to node floor(s), in [0,1)
-    const double t2 = t * t, t3 = t2 * t;
-    const double omt = 1.0 - t;
-    w[0] = omt * omt * omt / 6.0;                       // B(t + 1)
-    w[1] = 2.0 / 3.0 - t2 + 0.5 * t3;                   // B(t)
-    w[2] = 2.0 / 3.0 - omt * omt + 0.5 * omt * omt * omt;  // B(1 - t)
-    w[3] = t3 / 6.0;                                    // B(2 - t)
-    dw[0] = -0.5 * omt * omt;                           // B'(t + 1)
-    dw[1] = -2.0 * t + 1.5 * t2;                        // B'(t)
-    dw[2] = 2.0 * omt - 1.5 * omt * omt;                // B'(t - 1)
-    dw[3] = 0.5 * t2;                                   // B'(t - 2)
+    weights(s - fl, w, dw);
     return static_cast<int>(fl) - 1;
   }
 };

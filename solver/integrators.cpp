@@ -24,9 +24,11 @@ void System::ensure_field() {
 }
 
 void System::evaluate_gradients() {
+  if (gradients_current) return;
   ensure_field();
   model->gradient(massive->x, massive->y, gx, gy);
   if (tracers->size() > 0) model->gradient(tracers->p.x, tracers->p.y, tgx, tgy);
+  gradients_current = true;
 }
 
 namespace {
@@ -92,7 +94,7 @@ void after_move(System& s) {
     wrap_set(*s.massive, s.phys);
     if (s.controls.wrap_tracers) wrap_set(s.tracers->p, s.phys);
   }
-  s.field_current = false;
+  s.positions_changed();
 }
 
 }  // namespace

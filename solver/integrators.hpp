@@ -31,12 +31,16 @@ struct System {
   Tracers* tracers = nullptr;
   Controls controls;
   bool field_current = false;
+  bool gradients_current = false;  // gx.. hold grad hbar at the current positions
   long field_updates = 0;  // counts model->update calls (cost accounting, tests)
 
   System(const Physics& ph, Model& mdl, Particles& p, Tracers& t, const Controls& c = {});
   void ensure_field();     // rebuild the field if the massive particles moved
-  // grad hbar at the massive particles and tracers into the scratch arrays below
+  // grad hbar at the massive particles and tracers into the scratch arrays below. Kicks do not
+  // move anything, so the gradients of a step's last half kick serve the next step's first.
   void evaluate_gradients();
+  // Call after moving particles or tracers by hand (the sub-flows call it themselves).
+  void positions_changed() { field_current = gradients_current = false; }
 
   // scratch, sized once
   std::vector<double> gx, gy, tgx, tgy;

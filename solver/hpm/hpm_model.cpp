@@ -22,6 +22,9 @@ HpmModel::HpmModel(const Physics& phys, const HpmOptions& opt, bool grid_gradien
       grid_gradient_force_(grid_gradient_force),
       h_(static_cast<std::size_t>(n_) * n_, 0.0),
       g_(static_cast<std::size_t>(n_) * n_, 0.0),
+      np_(n_ + 3),
+      hp_(static_cast<std::size_t>(np_) * np_, 0.0),
+      gp_(static_cast<std::size_t>(np_) * np_, 0.0),
       fft_(n_) {
   if (!phys.periodic) throw std::invalid_argument("HPM needs a periodic domain");
   if (n_ < 4) throw std::invalid_argument("HPM grid must have at least 4 nodes per side");
@@ -36,6 +39,8 @@ HpmModel::HpmModel(const Physics& phys, const HpmOptions& opt, bool grid_gradien
   if (grid_gradient_force_) {
     gdx_.assign(g_.size(), 0.0);
     gdy_.assign(g_.size(), 0.0);
+    gdxp_.assign(gp_.size(), 0.0);
+    gdyp_.assign(gp_.size(), 0.0);
   }
 }
 
@@ -45,30 +50,48 @@ double HpmModel::smoothing_symbol(int mx, int my) const {
   return 1.0 / (1.0 + alpha_ * alpha_ * k2);
 }
 
-double HpmModel::grid_coord_x(double x) const {
-  double s = (x - phys_.x0) / dx_;
-  return s - n_ * std::floor(s / n_);
-}
-double HpmModel::grid_coord_y(double y) const {
-  double s = (y - phys_.y0) / dx_;
-  return s - n_ * std::floor(s / n_);
+double HpmModel::grid_coord(double x, double origin) const {
+  double s = (x - origin) / dx_;
+  if (s >= 0 && s < n_) return s;  // the common case: massive particles are kept in the box
+  if (!std::isfinite(s)) throw std::domain_error("HPM: non-finite particle or tracer position");
+  s -= n_ * std::floor(s / n_);
+  return s < n_ ? s : 0.0;  // s == n after rounding a tiny negative: the same point periodically
 }
 
-// Step 1: h_ij = dx^-2 sum_k m_k psi_ij(X_k).
+// Padded copy with periodic halo: dst[P][Q] = src[(P-1) mod n][(Q-1) mod n].
+void HpmModel::fill_padded(const std::vector<double>& src, std::vector<double>& dst) const {
+  for (int P = 0; P < np_; ++P) {
+    const double* row = src.data() + static_cast<std::size_t>(fold(P - 1, n_)) * n_;
+    double* out = dst.data() + static_cast<std::size_t>(P) * np_;
+    for (int Q = 0; Q < np_; ++Q) out[Q] = row[fold(Q - 1, n_)];
+  }
+}
+
+// Step 1: h_ij = dx^-2 sum_k m_k psi_ij(X_k), accumulated on the padded grid and then folded.
+// s in [0, n) has floor ix in [0, n-1]; its nodes ix-1..ix+2 are padded rows ix..ix+3.
 void HpmModel::spread(const Particles& p) {
-  std::fill(h_.begin(), h_.end(), 0.0);
+  std::fill(hp_.begin(), hp_.end(), 0.0);
   const double inv_area = 1.0 / (dx_ * dx_);
   const std::size_t np = p.size();
   double wx[4], wy[4], dwx[4], dwy[4];
   for (std::size_t k = 0; k < np; ++k) {
-    const int ix = CubicBSpline::stencil(grid_coord_x(p.x[k]), wx, dwx);
-    const int iy = CubicBSpline::stencil(grid_coord_y(p.y[k]), wy, dwy);
+    const double sx = grid_coord(p.x[k], phys_.x0), sy = grid_coord(p.y[k], phys_.y0);
+    const int ix = static_cast<int>(sx), iy = static_cast<int>(sy);  // floor: s >= 0
+    CubicBSpline::weights(sx - ix, wx, dwx);
+    CubicBSpline::weights(sy - iy, wy, dwy);
     const double mk = p.m[k] * inv_area;
+    double* base = hp_.data() + static_cast<std::size_t>(ix) * np_ + iy;
     for (int a = 0; a < 4; ++a) {
-      double* row = h_.data() + static_cast<std::size_t>(fold(ix + a, n_)) * n_;
+      double* row = base + static_cast<std::size_t>(a) * np_;
       const double ma = mk * wx[a];
-      for (int b = 0; b < 4; ++b) row[fold(iy + b, n_)] += ma * wy[b];
+      for (int b = 0; b < 4; ++b) row[b] += ma * wy[b];
     }
+  }
+  std::fill(h_.begin(), h_.end(), 0.0);
+  for (int P = 0; P < np_; ++P) {
+    double* row = h_.data() + static_cast<std::size_t>(fold(P - 1, n_)) * n_;
+    const double* in = hp_.data() + static_cast<std::size_t>(P) * np_;
+    for (int Q = 0; Q < np_; ++Q) row[fold(Q - 1, n_)] += in[Q];
   }
 }
 
@@ -81,6 +104,7 @@ void HpmModel::smooth() {
   for (std::size_t q = 0; q < ns; ++q) spec[q] *= symbol_[q];
   fft_.backward();
   std::copy(fft_.real(), fft_.real() + g_.size(), g_.begin());
+  fill_padded(g_, gp_);
   if (grid_gradient_force_) {
     // Negative control: centred differences on the grid (not the gradient of the interpolant).
     const double inv2dx = 0.5 / dx_;
@@ -92,6 +116,8 @@ void HpmModel::smooth() {
         gdy_[q] = (g_[static_cast<std::size_t>(i) * n_ + fold(j + 1, n_)] -
                    g_[static_cast<std::size_t>(i) * n_ + fold(j - 1, n_)]) * inv2dx;
       }
+    fill_padded(gdx_, gdxp_);
+    fill_padded(gdy_, gdyp_);
   }
 }
 
@@ -112,37 +138,41 @@ void HpmModel::gradient(std::span<const double> x, std::span<const double> y,
   const double inv_dx = 1.0 / dx_;
   double wx[4], wy[4], dwx[4], dwy[4];
   for (std::size_t k = 0; k < np; ++k) {
-    const int ix = CubicBSpline::stencil(grid_coord_x(x[k]), wx, dwx);
-    const int iy = CubicBSpline::stencil(grid_coord_y(y[k]), wy, dwy);
-    int cols[4];
-    for (int b = 0; b < 4; ++b) cols[b] = fold(iy + b, n_);
-    double sx = 0, sy = 0;
+    const double sx = grid_coord(x[k], phys_.x0), sy = grid_coord(y[k], phys_.y0);
+    const int ix = static_cast<int>(sx), iy = static_cast<int>(sy);
+    CubicBSpline::weights(sx - ix, wx, dwx);
+    CubicBSpline::weights(sy - iy, wy, dwy);
+    const std::size_t off = static_cast<std::size_t>(ix) * np_ + iy;
+    double ax = 0, ay = 0;
     if (!grid_gradient_force_) {
+      const double* base = gp_.data() + off;
       for (int a = 0; a < 4; ++a) {
-        const double* row = g_.data() + static_cast<std::size_t>(fold(ix + a, n_)) * n_;
+        const double* row = base + static_cast<std::size_t>(a) * np_;
         double r0 = 0, r1 = 0;
         for (int b = 0; b < 4; ++b) {
-          r0 += row[cols[b]] * wy[b];
-          r1 += row[cols[b]] * dwy[b];
+          r0 += row[b] * wy[b];
+          r1 += row[b] * dwy[b];
         }
-        sx += dwx[a] * r0;
-        sy += wx[a] * r1;
+        ax += dwx[a] * r0;
+        ay += wx[a] * r1;
       }
-      gx[k] = sx * inv_dx;
-      gy[k] = sy * inv_dx;
+      gx[k] = ax * inv_dx;
+      gy[k] = ay * inv_dx;
     } else {
+      // Negative control: interpolate the centred grid differences with psi.
       for (int a = 0; a < 4; ++a) {
-        const std::size_t r = static_cast<std::size_t>(fold(ix + a, n_)) * n_;
+        const double* rx = gdxp_.data() + off + static_cast<std::size_t>(a) * np_;
+        const double* ry = gdyp_.data() + off + static_cast<std::size_t>(a) * np_;
         double r0 = 0, r1 = 0;
         for (int b = 0; b < 4; ++b) {
-          r0 += gdx_[r + cols[b]] * wy[b];
-          r1 += gdy_[r + cols[b]] * wy[b];
+          r0 += rx[b] * wy[b];
+          r1 += ry[b] * wy[b];
         }
-        sx += wx[a] * r0;
-        sy += wx[a] * r1;
+        ax += wx[a] * r0;
+        ay += wx[a] * r1;
       }
-      gx[k] = sx;
-      gy[k] = sy;
+      gx[k] = ax;
+      gy[k] = ay;
     }
   }
 }
@@ -152,13 +182,16 @@ void HpmModel::depth(std::span<const double> x, std::span<const double> y,
                      std::span<double> h) const {
   double wx[4], wy[4], dwx[4], dwy[4];
   for (std::size_t k = 0; k < x.size(); ++k) {
-    const int ix = CubicBSpline::stencil(grid_coord_x(x[k]), wx, dwx);
-    const int iy = CubicBSpline::stencil(grid_coord_y(y[k]), wy, dwy);
+    const double sx = grid_coord(x[k], phys_.x0), sy = grid_coord(y[k], phys_.y0);
+    const int ix = static_cast<int>(sx), iy = static_cast<int>(sy);
+    CubicBSpline::weights(sx - ix, wx, dwx);
+    CubicBSpline::weights(sy - iy, wy, dwy);
+    const double* base = gp_.data() + static_cast<std::size_t>(ix) * np_ + iy;
     double s = 0;
     for (int a = 0; a < 4; ++a) {
-      const double* row = g_.data() + static_cast<std::size_t>(fold(ix + a, n_)) * n_;
+      const double* row = base + static_cast<std::size_t>(a) * np_;
       double r = 0;
-      for (int b = 0; b < 4; ++b) r += row[fold(iy + b, n_)] * wy[b];
+      for (int b = 0; b < 4; ++b) r += row[b] * wy[b];
       s += wx[a] * r;
     }
     h[k] = s;
