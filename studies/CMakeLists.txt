@@ -1,2 +1,8 @@
-# Study framework (issue 3): study runner, convergence table and writers. Case and study files
-# (*.toml) live beside this file.
+# Study framework (issues 3 and 4): the convergence table and its writers, the study runner.
+# Case and study files (*.toml) live beside this file.
+add_library(kelvin_study
+  convergence.cpp
+  convergence_writers.cpp
+)
+target_include_directories(kelvin_study PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(kelvin_study PUBLIC kelvin_solver GSL::gsl nlohmann_json::nlohmann_json)

@@ -1,0 +1,199 @@
+#pragma once
+// The one convergence-table object (issue 3 items 2, 3, 7; ../shared/STYLE.md "One
+// convergence-table object", after deal.II's ConvergenceTable). For each (quantity, axis,
+// output time, variant) it holds the points (refinement value, error) and analyses them:
+// pairwise local orders, a least-squares order with its standard error, 95% confidence
+// interval and R^2, an automatic asymptotic window, and every dropped point with its reason.
+// The writers in convergence_writers.hpp (Markdown, CSV, LaTeX, JSON) all read this object.
+//
+// Model. error ~ C h^p, with h the resolution parameter of the axis (see AxisDirection):
+//   "M"  (loop resolution)  h = 1/M    finer = larger M
+//   "N"  (particles / side) h = 1/N    finer = larger N
+//   "dt" (time step)        h = dt     finer = smaller dt
+// Everything is done on |error| (the sign of an error says nothing about its rate).
+//
+// Algorithm of analyze(), in this order:
+//  1. Sort the points coarse -> fine (h decreasing). Values must be finite, > 0 and distinct
+//     (std::invalid_argument otherwise: two points at one h have no local order).
+//  2. Local orders, pairwise between neighbours in that order:
+//        p_i = log(|e_i| / |e_{i+1}|) / log(h_i / h_{i+1}).
+//     Shown for every point to its next finer neighbour (NaN where an error is 0 or not finite).
+//  3. Round-off floor: drop every point with |e| <= floor (default 1e-13), and every point whose
+//     error is zero or not finite. Below ~1e-13 an error of O(1) quantities in double precision
+//     is round-off (~1e3 ulps), and its "rate" measures nothing but the arithmetic.
+//  4. Asymptotic window (only the coarse end; local orders now recomputed between neighbours
+//     among the points left): while at least 4 points are left (so that >= 3 remain after a
+//     drop), compare the local order of the coarsest point (with its neighbour) against the
+//     MEDIAN of the local orders of the finer pairs; if they differ by more than the window
+//     tolerance, drop the coarsest point and repeat; otherwise stop.
+//     Tolerance: default 0.2, absolute, in units of the order. That is ~10% of a second-order
+//     rate: wider than the pair-to-pair scatter of clean data (local orders of the reference
+//     circulation errors scatter by a few hundredths; 2% relative noise in the errors moves a
+//     local order for a factor-2 refinement by at most 0.04/ln 2 ~ 0.06), and narrower than a
+//     pre-asymptotic bend (a coarse pair at order 1.2-1.6 when the rate is 2). The median,
+//     not the mean, so that one odd fine pair cannot pull the reference.
+//  5. Consistency: the window is accepted only if every local order left lies within the same
+//     tolerance of their median. A series that never settles (orders 1, 3, 1, 3, ...) is
+//     therefore not given a number, even though the window stops at 3 points.
+//  6. Least squares: gsl_fit_linear of y = log|e| on x = log h over the points left:
+//     order = slope; its standard error = sqrt(cov11), which GSL estimates from the residuals
+//     with n - 2 degrees of freedom (0 for an exact power law); 95% confidence interval
+//     order -+ t_{0.975, n-2} stderr (Student t, gsl_cdf_tdist_Pinv); R^2 = 1 - SS_res/SS_tot.
+//  7. Status "asymptotic" when >= 3 points are left and step 5 holds; otherwise "not
+//     asymptotic", and order, stderr, CI and R^2 are NaN (written as empty / "—" / null, never
+//     as a number), with Fit::note saying why.
+// Every dropped point keeps its reason, e.g. "at round-off floor (|e| = 3e-15 <= 1e-13)" or
+// "pre-asymptotic: local order 1.21 vs 1.99 for finer points".
+//
+// Gate (issue 3 item 7): within(fit, 1.8, 2.2) is true only for an asymptotic fit whose whole
+// 95% CI lies inside [1.8, 2.2]: two-sided, so an implausibly high order fails, and so does a
+// correct order whose CI is too wide to tell.
+//
+// Cost: O(n log n) per series plus one O(n) GSL fit; n is a handful of refinement levels.
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace kelvin::study {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+inline constexpr double kDefaultWindowTolerance = 0.2;  // |p_i - median| in units of order
+inline constexpr double kDefaultRoundOffFloor = 1e-13;  // |e| at or below: round-off
+inline constexpr double kDefaultOrderTolerance = 0.2;   // expected order -+ this: the gate
+
+// ---- Axes ----------------------------------------------------------------------------------
+
+// How an axis value maps to the resolution parameter h. New axes: add a row to known_axes().
+enum class AxisDirection {
+  inverse,  // h = 1/value: finer = larger value (M, N)
+  direct,   // h = value:   finer = smaller value (dt)
+};
+
+struct AxisInfo {
+  std::string_view name;      // as in study files and tables: "M", "N", "dt"
+  AxisDirection direction;
+  std::string_view meaning;   // one line for table headers
+};
+
+// The registry of axes, in the order tables list them.
+const std::vector<AxisInfo>& known_axes();
+// The entry for `axis`; std::invalid_argument naming the axis and the known ones otherwise.
+const AxisInfo& axis_info(std::string_view axis);
+AxisDirection axis_direction(std::string_view axis);
+// h for one value of the axis (value must be > 0 and finite; std::invalid_argument otherwise).
+double resolution_h(std::string_view axis, double value);
+// "h = 1/M" or "h = dt": how h is formed, for table headers.
+std::string h_rule(std::string_view axis);
+
+// ---- Data ----------------------------------------------------------------------------------
+
+struct Point {
+  double value = kNaN;  // the refinement value on the axis (M, N or dt)
+  double error = kNaN;  // signed error; fits use |error|
+  // Extra columns for this point, e.g. loop geometry at this M ("max segment", "min angle"),
+  // in the order they should be shown.
+  std::vector<std::pair<std::string, double>> annotations;
+};
+
+struct Series {
+  std::string quantity;                // "circulation", "energy", ...
+  std::string axis;                    // "M", "N" or "dt"
+  double t_revolutions = kNaN;         // output time in revolutions; NaN = the whole run
+  std::string variant;                 // optional label, e.g. integrator "strang"; "" = none
+  double p_expected = kNaN;            // expected order; NaN = no expectation
+  double p_tolerance = kDefaultOrderTolerance;        // accepted: p_expected -+ p_tolerance
+  double window_tolerance = kDefaultWindowTolerance;  // step 4/5 above
+  double round_off_floor = kDefaultRoundOffFloor;     // step 3 above
+  std::vector<Point> points;
+};
+
+// Two series are the same table entry when quantity, axis, variant and t_revolutions agree
+// (NaN t_revolutions equals NaN).
+bool same_key(const Series& a, const Series& b);
+// "circulation" or "circulation[strang]": the quantity field of the CSV files.
+std::string quantity_label(const Series& s);
+
+// ---- Analysis ------------------------------------------------------------------------------
+
+enum class FitStatus { asymptotic, not_asymptotic };
+std::string_view to_string(FitStatus s);  // "asymptotic" / "not asymptotic"
+
+struct Fit {
+  FitStatus status = FitStatus::not_asymptotic;
+  double order = kNaN;      // least-squares slope of log|e| against log h
+  double std_error = kNaN;  // standard error of the slope (GSL, n - 2 degrees of freedom)
+  double ci_low = kNaN;     // 95% confidence interval, Student t with n - 2 dof
+  double ci_high = kNaN;
+  double r2 = kNaN;         // coefficient of determination on log-log axes
+  double log_constant = kNaN;  // intercept: log C in |e| = C h^p
+  std::size_t n_used = 0;
+  std::size_t n_dropped = 0;
+  std::string note;         // why not asymptotic ("" when asymptotic)
+};
+
+struct AnalyzedPoint {
+  double value = kNaN;
+  double h = kNaN;
+  double error = kNaN;
+  double local_order = kNaN;  // to the next finer point in the sorted list; NaN for the finest
+  bool used = false;          // in the fit
+  std::string drop_reason;    // "" when used
+  std::vector<std::pair<std::string, double>> annotations;
+};
+
+struct SeriesAnalysis {
+  Series series;                      // as given (points unsorted)
+  std::vector<AnalyzedPoint> points;  // coarse -> fine, dropped ones included
+  Fit fit;
+  // Expected order -+ tolerance holds (false when p_expected is NaN or not asymptotic).
+  bool within_expected = false;
+};
+
+// The algorithm at the top of this file. Throws std::invalid_argument for an unknown axis or
+// bad values (not finite, <= 0, duplicate), with a message naming the series.
+SeriesAnalysis analyze(const Series& s);
+
+// True only when the fit is asymptotic and [ci_low, ci_high] lies inside [lo, hi].
+bool within(const Fit& fit, double lo, double hi);
+
+// ---- The table -----------------------------------------------------------------------------
+
+class ConvergenceTable {
+ public:
+  // Add a series; std::invalid_argument for an unknown axis or a key already present.
+  Series& add(Series s);
+  // The series with this key, or nullptr.
+  Series* find(std::string_view quantity, std::string_view axis, double t_revolutions,
+               std::string_view variant = "");
+  const Series* find(std::string_view quantity, std::string_view axis, double t_revolutions,
+                     std::string_view variant = "") const;
+  const std::vector<Series>& series() const { return series_; }
+
+  // Provenance, in order (command, configuration hash, commit, compiler, flags, threads,
+  // date, ...). Setting a key again replaces its value in place.
+  void set_provenance(std::string key, std::string value);
+  const std::vector<std::pair<std::string, std::string>>& provenance() const {
+    return provenance_;
+  }
+  // Free text shown under the provenance (what the study is, how it was run).
+  void add_note(std::string note) { notes_.push_back(std::move(note)); }
+  const std::vector<std::string>& notes() const { return notes_; }
+
+  void set_title(std::string title) { title_ = std::move(title); }
+  const std::string& title() const { return title_; }  // "" = writers use a default
+
+  // analyze() of every series, in the order added.
+  std::vector<SeriesAnalysis> analyze() const;
+
+ private:
+  std::string title_;
+  std::vector<Series> series_;
+  std::vector<std::pair<std::string, std::string>> provenance_;
+  std::vector<std::string> notes_;
+};
+
+}  // namespace kelvin::study

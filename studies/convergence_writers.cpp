@@ -1,0 +1,436 @@
+// Writers of the convergence table: CSV (errors, fits), Markdown, LaTeX (booktabs), JSON.
+// Conventions in convergence_writers.hpp.
+#include "studies/convergence_writers.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <string_view>
+#include <vector>
+
+namespace kelvin::study {
+namespace {
+
+std::string num(const char* fmt, double x) __attribute__((format(printf, 1, 0)));
+std::string num(const char* fmt, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, x);
+  return buf;
+}
+
+std::string g17(double x) { return num("%.17g", x); }
+
+std::string one_line(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (c == '\n' || c == '\r') c = ' ';
+  return out;
+}
+
+bool has_variants(const std::vector<SeriesAnalysis>& all) {
+  for (const SeriesAnalysis& a : all)
+    if (!a.series.variant.empty()) return true;
+  return false;
+}
+
+// Annotation names of a series, first-seen order over its points.
+std::vector<std::string> annotation_names(const SeriesAnalysis& a) {
+  std::vector<std::string> names;
+  for (const AnalyzedPoint& p : a.points)
+    for (const auto& kv : p.annotations) {
+      bool seen = false;
+      for (const std::string& n : names) seen = seen || n == kv.first;
+      if (!seen) names.push_back(kv.first);
+    }
+  return names;
+}
+
+const double* annotation(const AnalyzedPoint& p, const std::string& name) {
+  for (const auto& kv : p.annotations)
+    if (kv.first == name) return &kv.second;
+  return nullptr;
+}
+
+bool asymptotic(const Fit& f) { return f.status == FitStatus::asymptotic; }
+
+// ---- CSV -----------------------------------------------------------------------------------
+
+std::string csv_field(std::string_view s) {
+  if (s.find_first_of(",\"\n\r") == std::string_view::npos) return std::string(s);
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string csv_number(double x) { return std::isnan(x) ? std::string() : g17(x); }
+
+std::string csv_provenance(const ConvergenceTable& t) {
+  std::string out;
+  for (const auto& [k, v] : t.provenance()) out += "# " + one_line(k) + ": " + one_line(v) + "\n";
+  return out;
+}
+
+// ---- Markdown ------------------------------------------------------------------------------
+
+constexpr const char* kDash = "\xE2\x80\x94";  // U+2014, "no number"
+
+std::string md_cell(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|') out += "\\|";
+    else if (c == '\n' || c == '\r') out += ' ';
+    else out += c;
+  }
+  return out;
+}
+
+std::string md_code(std::string_view s) {
+  const std::string v = md_cell(s);
+  if (v.empty()) return "";
+  if (v.find('`') != std::string::npos) return "`` " + v + " ``";
+  return "`" + v + "`";
+}
+
+std::string md_or_dash(const char* fmt, double x) __attribute__((format(printf, 1, 0)));
+std::string md_or_dash(const char* fmt, double x) { return std::isfinite(x) ? num(fmt, x) : kDash; }
+
+std::string time_text(double t_revolutions) {
+  return std::isnan(t_revolutions) ? "whole run" : num("%g", t_revolutions);
+}
+
+std::string expected_text(const Series& s) {
+  if (std::isnan(s.p_expected)) return kDash;
+  return num("%g", s.p_expected) + " \xC2\xB1 " + num("%g", s.p_tolerance);
+}
+
+std::string within_text(const SeriesAnalysis& a) {
+  if (std::isnan(a.series.p_expected)) return kDash;
+  return a.within_expected ? "yes" : "no";
+}
+
+std::string series_heading(const Series& s) {
+  std::string h = s.quantity;
+  if (!s.variant.empty()) h += " (variant " + s.variant + ")";
+  h += " \xE2\x80\x94 axis " + s.axis + ", ";
+  h += std::isnan(s.t_revolutions) ? "whole run" : "T = " + num("%g", s.t_revolutions) + " revolutions";
+  return h + " (" + h_rule(s.axis) + ")";
+}
+
+// ---- LaTeX ---------------------------------------------------------------------------------
+
+std::string tex_escape(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '\\': out += "\\textbackslash{}"; break;
+      case '&': out += "\\&"; break;
+      case '%': out += "\\%"; break;
+      case '$': out += "\\$"; break;
+      case '#': out += "\\#"; break;
+      case '_': out += "\\_"; break;
+      case '{': out += "\\{"; break;
+      case '}': out += "\\}"; break;
+      case '~': out += "\\textasciitilde{}"; break;
+      case '^': out += "\\textasciicircum{}"; break;
+      case '<': out += "\\textless{}"; break;
+      case '>': out += "\\textgreater{}"; break;
+      case '|': out += "\\textbar{}"; break;
+      case '\n':
+      case '\r': out += ' '; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// x as $m\times10^{e}$ (3 significant digits); non-finite as escaped text.
+std::string tex_sci(double x) {
+  if (!std::isfinite(x)) return tex_escape(num("%g", x));
+  if (x == 0) return "$0$";
+  const std::string s = num("%.2e", x);  // e.g. -1.23e-05
+  const std::size_t e = s.find('e');
+  const std::string mantissa = s.substr(0, e);
+  const int exponent = std::stoi(s.substr(e + 1));
+  return "$" + mantissa + "\\times 10^{" + std::to_string(exponent) + "}$";
+}
+
+std::string tex_number(const char* fmt, double x) __attribute__((format(printf, 1, 0)));
+std::string tex_number(const char* fmt, double x) {
+  return std::isfinite(x) ? "$" + num(fmt, x) + "$" : "---";
+}
+
+std::string tex_time(double t_revolutions) {
+  return std::isnan(t_revolutions) ? "whole run" : "$" + num("%g", t_revolutions) + "$";
+}
+
+}  // namespace
+
+// ---- CSV -----------------------------------------------------------------------------------
+
+std::string format_errors_csv(const ConvergenceTable& table) {
+  std::string out = csv_provenance(table);
+  out += "quantity,axis,value,t_revolutions,error\n";
+  for (const SeriesAnalysis& a : table.analyze())
+    for (const AnalyzedPoint& p : a.points)
+      out += csv_field(quantity_label(a.series)) + "," + csv_field(a.series.axis) + "," +
+             g17(p.value) + "," + csv_number(a.series.t_revolutions) + "," + g17(p.error) + "\n";
+  return out;
+}
+
+std::string format_fits_csv(const ConvergenceTable& table) {
+  std::string out = csv_provenance(table);
+  out += "quantity,axis,t_revolutions,order,stderr,ci_low,ci_high,r2,n_used,n_dropped,status\n";
+  for (const SeriesAnalysis& a : table.analyze()) {
+    const Fit& f = a.fit;
+    const bool ok = asymptotic(f);
+    auto field = [ok](double x) { return ok ? csv_number(x) : std::string(); };
+    out += csv_field(quantity_label(a.series)) + "," + csv_field(a.series.axis) + "," +
+           csv_number(a.series.t_revolutions) + "," + field(f.order) + "," +
+           field(f.std_error) + "," + field(f.ci_low) + "," + field(f.ci_high) + "," +
+           field(f.r2) + "," + std::to_string(f.n_used) + "," + std::to_string(f.n_dropped) +
+           "," + std::string(to_string(f.status)) + "\n";
+  }
+  return out;
+}
+
+// ---- Markdown ------------------------------------------------------------------------------
+
+std::string format_markdown(const ConvergenceTable& table) {
+  const std::vector<SeriesAnalysis> all = table.analyze();
+  const bool variants = has_variants(all);
+  std::string out = "# " + md_cell(table.title().empty() ? "Convergence table" : table.title()) +
+                    "\n\n";
+
+  out += "## Provenance\n\n";
+  if (table.provenance().empty()) out += "(none recorded)\n";
+  for (const auto& [k, v] : table.provenance())
+    out += "- **" + md_cell(k) + "**: " + md_code(v) + "\n";
+  out += "\n";
+  for (const std::string& n : table.notes()) out += n + "\n\n";
+
+  out += "## Fitted orders\n\n";
+  out += "Least squares of log|e| on log h over the points in the asymptotic window; "
+         "95% CI from Student t with n - 2 degrees of freedom. "
+         "A fit with fewer than 3 points left, or whose local orders do not settle, is "
+         "`not asymptotic` and has no number.\n\n";
+  out += "| quantity |";
+  if (variants) out += " variant |";
+  out += " axis | T [rev] | order | stderr | 95% CI | R\xC2\xB2 | used | dropped | status |"
+         " expected | within |\n|:---|";
+  if (variants) out += ":---|";
+  out += ":---|---:|---:|---:|:---:|---:|---:|---:|:---|:---|:---|\n";
+  for (const SeriesAnalysis& a : all) {
+    const Fit& f = a.fit;
+    const bool ok = asymptotic(f);
+    out += "| " + md_cell(a.series.quantity) + " |";
+    if (variants) out += " " + md_cell(a.series.variant) + " |";
+    out += " " + md_cell(a.series.axis) + " | " + time_text(a.series.t_revolutions) + " | ";
+    if (ok)
+      out += num("%.3f", f.order) + " | " + num("%.2g", f.std_error) + " | [" +
+             num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) + "] | " +
+             num("%.6f", f.r2) + " | ";
+    else
+      out += std::string(kDash) + " | " + kDash + " | " + kDash + " | " + kDash + " | ";
+    out += std::to_string(f.n_used) + " | " + std::to_string(f.n_dropped) + " | " +
+           std::string(to_string(f.status)) + " | " + expected_text(a.series) + " | " +
+           within_text(a) + " |\n";
+  }
+  out += "\n";
+
+  for (const SeriesAnalysis& a : all) {
+    const Series& s = a.series;
+    const Fit& f = a.fit;
+    const std::vector<std::string> names = annotation_names(a);
+    out += "## " + md_cell(series_heading(s)) + "\n\n";
+    out += "| " + md_cell(s.axis) + " | h | error | local order |";
+    for (const std::string& n : names) out += " " + md_cell(n) + " |";
+    out += " note |\n|---:|---:|---:|---:|";
+    for (std::size_t i = 0; i < names.size(); ++i) out += "---:|";
+    out += ":---|\n";
+    for (const AnalyzedPoint& p : a.points) {
+      out += "| " + num("%g", p.value) + " | " + num("%.4g", p.h) + " | " +
+             md_or_dash("%.3e", p.error) + " | " + md_or_dash("%.3f", p.local_order) + " |";
+      for (const std::string& n : names) {
+        const double* v = annotation(p, n);
+        out += " " + (v ? md_or_dash("%.4g", *v) : std::string()) + " |";
+      }
+      out += " " + (p.used ? std::string() : "dropped: " + md_cell(p.drop_reason)) + " |\n";
+    }
+    out += "\n**Fit**: ";
+    if (asymptotic(f))
+      out += "order " + num("%.3f", f.order) + " \xC2\xB1 " + num("%.2g", f.std_error) +
+             ", 95% CI [" + num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) +
+             "], R\xC2\xB2 = " + num("%.6f", f.r2) + ", ";
+    out += std::to_string(f.n_used) + " used / " + std::to_string(f.n_dropped) +
+           " dropped, status **" + std::string(to_string(f.status)) + "**";
+    if (!f.note.empty()) out += " (" + md_cell(f.note) + ")";
+    out += ". Expected order: " + expected_text(s);
+    if (!std::isnan(s.p_expected)) {
+      if (!asymptotic(f)) out += ", no asymptotic fit to compare";
+      else out += a.within_expected ? ", 95% CI within it" : ", 95% CI NOT within it";
+    }
+    out += ".\n\n";
+  }
+  return out;
+}
+
+// ---- LaTeX ---------------------------------------------------------------------------------
+
+std::string format_latex(const ConvergenceTable& table) {
+  const std::vector<SeriesAnalysis> all = table.analyze();
+  const bool variants = has_variants(all);
+  const std::string title = table.title().empty() ? "Convergence table" : table.title();
+  std::string out = "% " + one_line(title) + "\n";
+  out += "% Generated from the convergence table (kelvin); do not edit. Needs \\usepackage{booktabs}.\n";
+  for (const auto& [k, v] : table.provenance()) out += "% " + one_line(k) + ": " + one_line(v) + "\n";
+  for (const std::string& n : table.notes()) out += "% note: " + one_line(n) + "\n";
+  out += "\n";
+
+  // Summary of fits.
+  out += "\\begin{table}[htbp]\n\\centering\n";
+  out += "\\caption{" + tex_escape(title) +
+         ": fitted orders (least squares on log-log axes, 95\\% CI from Student $t$)}\n";
+  out += std::string("\\begin{tabular}{l") + (variants ? "l" : "") + "lrrrcrrrl}\n\\toprule\n";
+  out += "Quantity & ";
+  if (variants) out += "Variant & ";
+  out += "Axis & $T$ [rev] & Order & Std.\\ error & 95\\% CI & $R^2$ & Used & Dropped & "
+         "Expected \\\\\n\\midrule\n";
+  for (const SeriesAnalysis& a : all) {
+    const Fit& f = a.fit;
+    out += tex_escape(a.series.quantity) + " & ";
+    if (variants) out += tex_escape(a.series.variant) + " & ";
+    out += tex_escape(a.series.axis) + " & " + tex_time(a.series.t_revolutions) + " & ";
+    if (asymptotic(f))
+      out += tex_number("%.3f", f.order) + " & " + tex_number("%.2g", f.std_error) + " & $[" +
+             num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) + "]$ & " +
+             tex_number("%.6f", f.r2) + " & ";
+    else
+      out += "\\multicolumn{4}{c}{not asymptotic} & ";
+    out += std::to_string(f.n_used) + " & " + std::to_string(f.n_dropped) + " & ";
+    if (std::isnan(a.series.p_expected)) out += "---";
+    else
+      out += "$" + num("%g", a.series.p_expected) + " \\pm " + num("%g", a.series.p_tolerance) +
+             "$ (" + (a.within_expected ? "within" : "not within") + ")";
+    out += " \\\\\n";
+  }
+  out += "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
+
+  // One table of points per series.
+  for (const SeriesAnalysis& a : all) {
+    const Series& s = a.series;
+    const std::vector<std::string> names = annotation_names(a);
+    out += "\\begin{table}[htbp]\n\\centering\n";
+    std::string caption = s.quantity;
+    if (!s.variant.empty()) caption += " (" + s.variant + ")";
+    caption += ", axis " + s.axis + ", " +
+               (std::isnan(s.t_revolutions) ? std::string("whole run")
+                                            : "T = " + num("%g", s.t_revolutions) + " revolutions") +
+               ", " + h_rule(s.axis);
+    out += "\\caption{" + tex_escape(caption) + "}\n";
+    out += "\\begin{tabular}{rrrr" + std::string(names.size(), 'r') + "p{5cm}}\n\\toprule\n";
+    out += tex_escape(s.axis) + " & $h$ & Error & Local order";
+    for (const std::string& n : names) out += " & " + tex_escape(n);
+    out += " & Note \\\\\n\\midrule\n";
+    for (const AnalyzedPoint& p : a.points) {
+      out += tex_number("%g", p.value) + " & " + tex_number("%.4g", p.h) + " & " +
+             tex_sci(p.error) + " & " + tex_number("%.3f", p.local_order);
+      for (const std::string& n : names) {
+        const double* v = annotation(p, n);
+        out += " & " + (v ? tex_number("%.4g", *v) : std::string());
+      }
+      out += " & " + (p.used ? std::string() : "dropped: " + tex_escape(p.drop_reason)) +
+             " \\\\\n";
+    }
+    out += "\\midrule\n";
+    const std::size_t n_cols = 5 + names.size();
+    const Fit& f = a.fit;
+    std::string fit_line;
+    if (asymptotic(f))
+      fit_line = "Order $" + num("%.3f", f.order) + " \\pm " + num("%.2g", f.std_error) +
+                 "$, 95\\% CI $[" + num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) +
+                 "]$, $R^2 = " + num("%.6f", f.r2) + "$";
+    else
+      fit_line = "not asymptotic" + (f.note.empty() ? std::string() : " (" + tex_escape(f.note) + ")");
+    fit_line += "; " + std::to_string(f.n_used) + " used, " + std::to_string(f.n_dropped) +
+                " dropped";
+    out += "\\multicolumn{" + std::to_string(n_cols) + "}{l}{" + fit_line + "} \\\\\n";
+    out += "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
+  }
+  return out;
+}
+
+// ---- JSON ----------------------------------------------------------------------------------
+
+namespace {
+nlohmann::ordered_json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
+}
+}  // namespace
+
+nlohmann::ordered_json to_json(const ConvergenceTable& table) {
+  using Json = nlohmann::ordered_json;
+  Json j = Json::object();
+  j["title"] = table.title();
+  Json prov = Json::object();
+  for (const auto& [k, v] : table.provenance()) prov[k] = v;
+  j["provenance"] = prov;
+  j["notes"] = table.notes();
+  Json series = Json::array();
+  for (const SeriesAnalysis& a : table.analyze()) {
+    const Series& s = a.series;
+    const Fit& f = a.fit;
+    const bool ok = asymptotic(f);
+    Json js = Json::object();
+    js["quantity"] = s.quantity;
+    js["variant"] = s.variant;
+    js["axis"] = s.axis;
+    js["h_rule"] = h_rule(s.axis);
+    js["t_revolutions"] = number_or_null(s.t_revolutions);
+    js["p_expected"] = number_or_null(s.p_expected);
+    js["p_tolerance"] = number_or_null(s.p_tolerance);
+    js["window_tolerance"] = s.window_tolerance;
+    js["round_off_floor"] = s.round_off_floor;
+    Json points = Json::array();
+    Json dropped = Json::array();
+    for (const AnalyzedPoint& p : a.points) {
+      Json jp = Json::object();
+      jp["value"] = p.value;
+      jp["h"] = p.h;
+      jp["error"] = number_or_null(p.error);
+      if (!std::isfinite(p.error)) jp["error_text"] = num("%g", p.error);
+      jp["local_order"] = number_or_null(p.local_order);
+      jp["used"] = p.used;
+      jp["drop_reason"] = p.used ? Json(nullptr) : Json(p.drop_reason);
+      Json ann = Json::object();
+      for (const auto& [k, v] : p.annotations) ann[k] = number_or_null(v);
+      jp["annotations"] = ann;
+      points.push_back(jp);
+      if (!p.used) dropped.push_back(Json{{"value", p.value}, {"reason", p.drop_reason}});
+    }
+    js["points"] = points;
+    js["dropped"] = dropped;
+    Json jf = Json::object();
+    jf["status"] = std::string(to_string(f.status));
+    jf["note"] = f.note;
+    auto field = [ok](double x) { return ok ? number_or_null(x) : Json(nullptr); };
+    jf["order"] = field(f.order);
+    jf["stderr"] = field(f.std_error);
+    jf["ci_low"] = field(f.ci_low);
+    jf["ci_high"] = field(f.ci_high);
+    jf["r2"] = field(f.r2);
+    jf["log_constant"] = field(f.log_constant);
+    jf["n_used"] = f.n_used;
+    jf["n_dropped"] = f.n_dropped;
+    jf["within_expected"] = std::isnan(s.p_expected) ? Json(nullptr) : Json(a.within_expected);
+    js["fit"] = jf;
+    series.push_back(js);
+  }
+  j["series"] = series;
+  return j;
+}
+
+std::string format_json(const ConvergenceTable& table) { return to_json(table).dump(2) + "\n"; }
+
+}  // namespace kelvin::study

@@ -1,0 +1,51 @@
+#pragma once
+// Writers of the one convergence table (issue 3 item 3): errors.csv, fits.csv, Markdown,
+// LaTeX (booktabs) and JSON, all from one ConvergenceTable, each analysed afresh by
+// ConvergenceTable::analyze() so every format shows the same numbers. Each returns the whole
+// file as a string; the caller writes it atomically (kelvin::write_files_atomic).
+//
+// Conventions shared by all formats:
+//  - Provenance (the table's ordered key/value pairs) comes first: '# key: value' lines in the
+//    CSVs, a list in Markdown, '% key: value' comments in LaTeX, an object in JSON.
+//  - A variant label (e.g. integrator "strang") is a `variant` field/column in JSON, Markdown
+//    and LaTeX; in the CSVs it is appended to the quantity as "quantity[variant]" so the CSV
+//    columns stay exactly as specified.
+//  - A fit that is "not asymptotic" never shows a number for order, stderr, CI or R^2: empty
+//    CSV fields, "—" in Markdown, a "not asymptotic" cell in LaTeX, null in JSON.
+//  - t_revolutions NaN (the whole run) is an empty CSV field, "whole run" in Markdown/LaTeX,
+//    null in JSON.
+//  - CSV numbers use %.17g (round-trip exact); fields holding ',', '"' or a newline are quoted
+//    (RFC 4180).
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "studies/convergence.hpp"
+
+namespace kelvin::study {
+
+// Provenance lines, then exactly "quantity,axis,value,t_revolutions,error", then one row per
+// point of every series, coarse -> fine, dropped points included.
+std::string format_errors_csv(const ConvergenceTable& table);
+
+// Provenance lines, then exactly
+// "quantity,axis,t_revolutions,order,stderr,ci_low,ci_high,r2,n_used,n_dropped,status",
+// then one row per series.
+std::string format_fits_csv(const ConvergenceTable& table);
+
+// Title, provenance, notes; per series a table of points (value, h, error, local order to the
+// next point, annotations, "dropped: reason") and a fit line (order -+ stderr, 95% CI, R^2,
+// n used/dropped, status, expected order and whether the CI lies within expected -+
+// tolerance); then a summary table of all fits.
+std::string format_markdown(const ConvergenceTable& table);
+
+// A LaTeX fragment for \input (needs \usepackage{booktabs}): a '%' comment header with the
+// provenance, a summary table of all fits, and one table of points per series.
+std::string format_latex(const ConvergenceTable& table);
+
+// Everything: provenance, notes, and per series its parameters, the points (h, error, local
+// order, used, drop reason, annotations), the dropped points with reasons, and the fit.
+nlohmann::ordered_json to_json(const ConvergenceTable& table);
+std::string format_json(const ConvergenceTable& table);  // to_json(table).dump(2) + '\n'
+
+}  // namespace kelvin::study
