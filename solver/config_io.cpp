@@ -11,9 +11,11 @@
 // every key checked for name, type, finiteness and range -> context defaults -> cross-field
 // rules. The first problem found is thrown as a ConfigError; nothing is half-applied.
 #include "solver/config_io.hpp"
+#include "solver/integrators.hpp"
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -49,7 +51,7 @@ std::string fmt_num(double x) {
   return std::string(buf, r.ptr);
 }
 
-std::string quoted(std::string_view s) {
+std::string quote_str(std::string_view s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
@@ -121,9 +123,13 @@ std::string closest(std::string_view given, const std::vector<std::string>& cand
 // A TOML value, rendered compactly for messages.
 std::string render(const toml::node& n) {
   if (auto v = n.as_integer()) return std::to_string(v->get());
-  if (auto v = n.as_floating_point()) return fmt_num(v->get());
+  if (auto v = n.as_floating_point()) {
+    std::string t = fmt_num(v->get());
+    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";  // keep 128.0 visibly a float
+    return t;
+  }
   if (auto v = n.as_boolean()) return v->get() ? "true" : "false";
-  if (auto v = n.as_string()) return quoted(v->get());
+  if (auto v = n.as_string()) return quote_str(v->get());
   if (auto a = n.as_array()) {
     std::string out = "[";
     for (std::size_t i = 0; i < a->size(); ++i) {
@@ -173,12 +179,17 @@ struct Range {
   }
   bool unbounded() const { return lo == -inf && hi == inf; }
   std::string text() const {  // "> 0", ">= 3", "[2, 8192]"
+    auto fmt_num = [](double x) {  // bounds such as 10000000 as integers, not 1e+07
+      return x == std::floor(x) && std::abs(x) < 1e15 ? std::to_string(static_cast<long long>(x)) : kelvin::fmt_num(x);
+    };
     if (lo != -inf && hi != inf)
       return std::string(lo_open ? "(" : "[") + fmt_num(lo) + ", " + fmt_num(hi) + (hi_open ? ")" : "]");
     if (lo != -inf) return std::string(lo_open ? "> " : ">= ") + fmt_num(lo);
     if (hi != inf) return std::string(hi_open ? "< " : "<= ") + fmt_num(hi);
-    return "any finite value";
+    return "finite";
   }
+  // For messages: "must be " + phrase(): "> 0", "in [2, 8192]", "finite".
+  std::string phrase() const { return (lo != -inf && hi != inf ? "in " : "") + text(); }
 };
 Range any() { return {}; }
 Range gt(double lo) { return {lo, inf, true, false}; }
@@ -217,7 +228,7 @@ struct Key {
   std::string dotted() const { return std::string(section) + (section == "rings" ? "[]." : ".") + std::string(name); }
   std::string choices_text() const {
     std::string out;
-    for (std::size_t i = 0; i < choices.size(); ++i) out += (i ? ", " : "") + quoted(choices[i]);
+    for (std::size_t i = 0; i < choices.size(); ++i) out += (i ? ", " : "") + quote_str(choices[i]);
     return out;
   }
   std::string allowed_text() const {
@@ -239,7 +250,12 @@ nlohmann::json pairs_json(const std::vector<Pair>& v) {
 }
 Pair to_pair(const std::vector<double>& v) { return {v[0], v[1]}; }
 
-const std::vector<std::string> k_integrators = {"strang", "verlet", "yoshida", "rk4"};
+// The integrator names come from the registry, so a new scheme is a valid key value at once.
+const std::vector<std::string> k_integrators = [] {
+  std::vector<std::string> names;
+  for (const auto& it : integrator_registry()) names.emplace_back(it.name);
+  return names;
+}();
 
 constexpr std::string_view control_doc_1 =
     "DELIBERATELY WRONG negative control (METHOD 7 item 1): HPM force from a grid gradient "
@@ -491,7 +507,9 @@ std::string unknown_key_message(std::string_view given, const std::vector<std::s
 
 class Reader {
  public:
-  explicit Reader(std::string_view source) : source_(source) {}
+  // no_position: the label for nodes without a source position (copied in by --set).
+  explicit Reader(std::string_view source, std::string_view no_position = " (--set)")
+      : source_(source), no_position_(no_position) {}
 
   [[noreturn]] void fail(const toml::node* n, const std::string& what) const {
     throw ConfigError(where(n) + ": " + what);
@@ -500,7 +518,7 @@ class Reader {
     if (!n) return source_;
     auto line = n->source().begin.line;
     if (line > 0) return source_ + ":" + std::to_string(line);
-    return source_ + " (--set)";  // nodes copied in from overrides carry no source position
+    return source_ + no_position_;  // nodes copied in from overrides carry no source position
   }
   const std::string& source() const { return source_; }
 
@@ -530,7 +548,7 @@ class Reader {
           std::vector<std::string> cands(key.choices.begin(), key.choices.end());
           std::string s = closest(v.str, cands);
           fail(&n, name + " = " + render(n) + " is not one of " + key.choices_text() +
-                       (s.empty() ? "" : " (did you mean " + quoted(s) + "?)"));
+                       (s.empty() ? "" : " (did you mean " + quote_str(s) + "?)"));
         }
         break;
       }
@@ -571,7 +589,7 @@ class Reader {
   }
 
  private:
-  std::string source_;
+  std::string source_, no_position_;
 
   static std::string unit_suffix(const Key& key) {
     return key.unit == "-" ? std::string() : " [" + std::string(key.unit) + "]";
@@ -584,7 +602,7 @@ class Reader {
   void check_range(const Key& key, const std::string& name, const toml::node& n, double x, bool integral) const {
     if (!key.range.contains(x))
       fail(&n, name + " = " + render(n) + " is out of range: must be " + (integral ? "an integer " : "") +
-                   key.range.text() + unit_suffix(key));
+                   key.range.phrase() + unit_suffix(key));
   }
 
   double real(const Key& key, const std::string& name, const toml::node& n) const {
@@ -593,7 +611,7 @@ class Reader {
       x = static_cast<double>(i->get());
     } else if (auto f = n.as_floating_point()) {
       x = f->get();
-      if (!std::isfinite(x)) fail(&n, name + " = " + render(n) + " is not finite: must be " + key.range.text() + unit_suffix(key));
+      if (!std::isfinite(x)) fail(&n, name + " = " + render(n) + " is not finite: must be " + key.range.phrase() + unit_suffix(key));
     } else if (auto s = n.as_string()) {
       try {
         x = parse_pi_expression(s->get());
@@ -639,6 +657,22 @@ class Reader {
     return a;
   }
 };
+
+std::string expected_text(const Key& k) {
+  switch (k.type) {
+    case Type::real: return "a number";
+    case Type::integer: return "an integer";
+    case Type::boolean: return "true or false";
+    case Type::string: return "a string";
+    case Type::choice: return "one of " + k.choices_text();
+    case Type::real_pair: return "a pair [x, y]";
+    case Type::int_pair: return "a pair of integers [i, j]";
+    case Type::real_list: return "an array of numbers, e.g. [1, 2]";
+    case Type::int_list: return "an array of integers, e.g. [100, 200]";
+    case Type::pair_list: return "an array of pairs, e.g. [[0, 0], [1, 0]]";
+  }
+  return "a value";
+}
 
 // ----------------------------------------------------------------------------------------
 // Overrides: "--set key=value" merged into the parsed document before validation.
@@ -691,15 +725,21 @@ void apply_override(toml::table& root, const std::string& text) {
   // (so method.name=sph and domain.L=2*pi work without shell-quoted TOML quotes).
   toml::table parsed;
   try {
-    parsed = toml::parse("v = " + value + "\n", "--set");
+    const std::string doc = "v = " + value + "\n";
+    parsed = toml::parse(std::string_view(doc), std::string_view("--set"));
   } catch (const toml::parse_error& e) {
     bool bare_ok = spec && (spec->type == Type::string || spec->type == Type::choice || spec->type == Type::real);
     if (!bare_ok)
-      throw ConfigError(ctx + ": the value is not valid TOML (" + std::string(e.description()) + ")");
+      throw ConfigError(ctx + ": the value is not valid TOML (" + std::string(e.description()) + "); expected " +
+                        (spec ? expected_text(*spec) : std::string("an array of ring tables, e.g. [{M = 100}]")));
     parsed = toml::table{};
     parsed.insert("v", value);
   }
   if (parsed.size() != 1 || !parsed.contains("v")) throw ConfigError(ctx + ": expected a single value");
+  if (spec && spec->type == Type::string && !parsed.get("v")->is_string()) {  // case.name=2024 is a name
+    parsed = toml::table{};
+    parsed.insert("v", value);
+  }
   const toml::node& v = *parsed.get("v");
 
   if (section == "rings" && !ring_index) {  // replace every ring: rings=[{M = 100}, ...]
@@ -755,7 +795,7 @@ Walk walk(const toml::table& root, const Reader& rd) {
     const std::string sec(k.str());
     if (sec == "rings") {
       auto* arr = node.as_array();
-      if (!arr || !arr->is_array_of_tables())
+      if (!arr || (!arr->empty() && !arr->is_array_of_tables()))
         rd.fail(&node, "rings must be an array of tables: write each ring as a [[rings]] section");
       for (std::size_t i = 0; i < arr->size(); ++i) {
         const auto& t = *arr->get(i)->as_table();
@@ -778,7 +818,7 @@ Walk walk(const toml::table& root, const Reader& rd) {
     if (!is_section(sec)) {
       std::string given = sec;
       if (auto* t = node.as_table(); t && !t->empty()) given += "." + std::string(t->begin()->first.str());
-      rd.fail(&node, unknown_key_message(given, cands) + (node.is_table() ? " in unknown section [" + sec + "]" : ""));
+      rd.fail(&node, (node.is_table() ? "unknown section [" + sec + "]: " : std::string()) + unknown_key_message(given, cands));
     }
     auto* t = node.as_table();
     if (!t) rd.fail(&node, sec + " = " + render(node) + " must be a table: write the keys under a [" + sec + "] header");
@@ -930,6 +970,68 @@ void resolve(Walk& w, const Reader& rd) {
   }
 }
 
+// nlohmann::json object -> toml::table (null members dropped), for validate_config.
+void json_into(toml::array& a, const nlohmann::json& v);
+void json_into(toml::table& t, const std::string& k, const nlohmann::json& v) {
+  if (v.is_object()) {
+    toml::table sub;
+    for (auto it = v.begin(); it != v.end(); ++it) json_into(sub, it.key(), it.value());
+    t.insert(k, std::move(sub));
+  } else if (v.is_array()) {
+    toml::array sub;
+    for (const auto& e : v) json_into(sub, e);
+    t.insert(k, std::move(sub));
+  } else if (v.is_boolean()) {
+    t.insert(k, v.get<bool>());
+  } else if (v.is_number_integer()) {
+    t.insert(k, v.get<std::int64_t>());
+  } else if (v.is_number_float()) {
+    t.insert(k, v.get<double>());
+  } else if (v.is_string()) {
+    t.insert(k, v.get<std::string>());
+  }
+}
+void json_into(toml::array& a, const nlohmann::json& v) {
+  if (v.is_object()) {
+    toml::table sub;
+    for (auto it = v.begin(); it != v.end(); ++it) json_into(sub, it.key(), it.value());
+    a.push_back(std::move(sub));
+  } else if (v.is_array()) {
+    toml::array sub;
+    for (const auto& e : v) json_into(sub, e);
+    a.push_back(std::move(sub));
+  } else if (v.is_boolean()) {
+    a.push_back(v.get<bool>());
+  } else if (v.is_number_integer()) {
+    a.push_back(v.get<std::int64_t>());
+  } else if (v.is_number_float()) {
+    a.push_back(v.get<double>());
+  } else if (v.is_string()) {
+    a.push_back(v.get<std::string>());
+  }
+}
+toml::table json_to_toml(const nlohmann::json& j) {
+  toml::table t;
+  for (auto it = j.begin(); it != j.end(); ++it) json_into(t, it.key(), it.value());
+  return t;
+}
+
+// A documented default that is itself a value ("0.01", "2*pi", "\"hpm\"") rather than a rule.
+bool is_value_text(std::string_view text) {
+  try {
+    parse_pi_expression(text);
+    return true;
+  } catch (const std::invalid_argument&) {
+  }
+  try {
+    const std::string doc = "v = " + std::string(text) + "\n";
+    toml::table t = toml::parse(std::string_view(doc), std::string_view("default"));
+    return !t.empty();
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------------------------------
@@ -1033,6 +1135,14 @@ RunConfig parse_config(std::string_view toml_text, std::string_view source_name,
   return w.cfg;
 }
 
+void validate_config(const RunConfig& cfg) {
+  // Same rules as for a case file: the configuration's canonical JSON, read back as a document.
+  toml::table root = json_to_toml(config_to_json(cfg));
+  Reader rd("configuration", "");
+  Walk w = walk(root, rd);
+  resolve(w, rd);
+}
+
 RunConfig load_config(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
   namespace fs = std::filesystem;
   const std::string name = file.string();
@@ -1071,7 +1181,8 @@ std::vector<KeyDoc> config_keys() {
       case Type::int_list: type = "array of integers"; break;
       case Type::pair_list: type = "array of [x, y]"; break;
     }
-    out.push_back({k.dotted(), type, std::string(k.default_text), std::string(k.unit), k.allowed_text(), std::string(k.doc)});
+    out.push_back({k.dotted(), type, std::string(k.default_text), is_value_text(k.default_text), std::string(k.unit),
+                   k.allowed_text(), std::string(k.doc)});
   }
   return out;
 }
@@ -1103,7 +1214,8 @@ std::string config_keys_markdown() {
     return out;
   };
   for (const auto& k : config_keys())
-    o << "| `" << k.name << "` | " << cell(k.type) << " | `" << cell(k.default_text) << "` | " << cell(k.unit)
+    o << "| `" << k.name << "` | " << cell(k.type) << " | "
+      << (k.default_is_value ? "`" + cell(k.default_text) + "`" : cell(k.default_text)) << " | " << cell(k.unit)
       << " | " << cell(k.allowed) << " | " << cell(k.doc) << " |\n";
   return o.str();
 }

@@ -39,6 +39,10 @@ RunConfig load_config(const std::filesystem::path& file, const std::vector<std::
 RunConfig parse_config(std::string_view toml_text, std::string_view source_name,
                        const std::vector<std::string>& overrides = {});
 
+// Check a configuration built in code (not read from a file) by the same rules as a case file:
+// ranges, finiteness, whole-step output times, cross-field rules. Throws ConfigError.
+void validate_config(const RunConfig& cfg);
+
 // Evaluate a number written as a pi expression ("2*pi", "-pi/2", "4*pi*pi", "0.5"). Throws
 // std::invalid_argument with the reason when the text is not of that form or is not finite.
 double parse_pi_expression(std::string_view text);
@@ -47,9 +51,10 @@ double parse_pi_expression(std::string_view text);
 struct KeyDoc {
   std::string name;      // dotted name, e.g. "time.dt"
   std::string type;      // "real", "integer", "string", "boolean", "[x, y]", "array of real", ...
-  std::string default_text;
+  std::string default_text;  // a value ("0.01", "2*pi", "\"hpm\"") or a rule ("[-L/2, -L/2]")
+  bool default_is_value = true;  // default_text is a value that may be written in a case file
   std::string unit;
-  std::string allowed;   // "> 0", "[2, 8192]", "\"hpm\" | \"sph\"", ...
+  std::string allowed;   // "> 0", "integer [2, 8192]", "\"hpm\", \"sph\"", ...
   std::string doc;
 };
 std::vector<KeyDoc> config_keys();

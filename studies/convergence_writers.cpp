@@ -254,7 +254,9 @@ std::string format_markdown(const ConvergenceTable& table) {
              md_or_dash("%.3e", p.error) + " | " + md_or_dash("%.3f", p.local_order) + " |";
       for (const std::string& n : names) {
         const double* v = annotation(p, n);
-        out += " " + (v ? md_or_dash("%.4g", *v) : std::string()) + " |";
+        out += ' ';
+        if (v) out += md_or_dash("%.4g", *v);
+        out += " |";
       }
       out += " " + (p.used ? std::string() : "dropped: " + md_cell(p.drop_reason)) + " |\n";
     }

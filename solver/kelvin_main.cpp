@@ -1,0 +1,171 @@
+// The `kelvin` command (the only main()).
+//
+//   kelvin run CONFIG --out DIR [--set key=value ...] [--quiet]
+//       Read and validate the case file (overrides applied first), run it, then create DIR if
+//       needed and write diagnostics.csv, circulation.csv, loops.csv and summary.json there
+//       atomically, and print a summary table. A bad configuration writes nothing.
+//   kelvin keys
+//       Print the documentation of every case-file key (Markdown).
+//
+// Exit codes: 0 success; 1 the run or the writing failed; 2 bad command line or configuration.
+// Example: kelvin run studies/two_vortex.toml --out out/two_vortex --set output.revolutions=[3]
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "solver/config_io.hpp"
+#include "solver/provenance.hpp"
+#include "solver/run.hpp"
+#include "solver/run_output.hpp"
+
+namespace {
+
+constexpr int exit_ok = 0;
+constexpr int exit_failure = 1;
+constexpr int exit_usage = 2;
+
+void error(const std::string& msg) { std::cerr << "kelvin: error: " << msg << std::endl; }
+
+// A one-line progress display on a terminal, redrawn at most four times a second.
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled) {}
+  ~Progress() { finish(); }
+  void operator()(long done, long total, double t) {
+    if (!enabled_) return;
+    auto now = std::chrono::steady_clock::now();
+    if (done < total && now - last_ < std::chrono::milliseconds(250)) return;
+    last_ = now;
+    double pct = total > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0;
+    std::fprintf(stderr, "\rkelvin: step %ld/%ld  t = %.4g  %5.1f%%   ", done, total, t, pct);
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+  void finish() {
+    if (drawn_) {
+      std::fputs("\r\033[K", stderr);  // clear the progress line
+      std::fflush(stderr);
+      drawn_ = false;
+    }
+  }
+
+ private:
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+int cmd_run(const std::vector<std::string>& args, const std::string& config_path, const std::string& out_dir,
+            const std::vector<std::string>& sets, bool quiet) {
+  namespace fs = std::filesystem;
+  // 1. Configuration: every problem is reported before anything runs or is written.
+  kelvin::RunConfig cfg;
+  try {
+    cfg = kelvin::load_config(config_path, sets);
+  } catch (const kelvin::ConfigError& e) {
+    error(e.what());
+    return exit_usage;
+  }
+  if (out_dir.empty()) {
+    error("--out: the output directory must not be empty");
+    return exit_usage;
+  }
+  {
+    std::error_code ec;
+    auto st = fs::status(out_dir, ec);
+    if (fs::exists(st) && !fs::is_directory(st)) {
+      error("--out " + out_dir + ": exists and is not a directory");
+      return exit_usage;
+    }
+  }
+  const kelvin::Provenance prov = kelvin::collect_provenance(args);
+
+  // 2. The run.
+  kelvin::RunRecord rec;
+  try {
+    Progress progress(!quiet && ::isatty(STDERR_FILENO));
+    rec = kelvin::run_case(cfg, [&progress](long done, long total, double t) { progress(done, total, t); });
+    progress.finish();
+  } catch (const std::exception& e) {
+    error(std::string("run failed: ") + e.what());
+    return exit_failure;
+  }
+
+  // 3. Outputs, rendered in memory and written atomically into DIR (created only now).
+  try {
+    kelvin::write_run_outputs(out_dir, rec, prov);
+  } catch (const std::exception& e) {
+    error(std::string("writing outputs failed: ") + e.what());
+    return exit_failure;
+  }
+  if (!quiet) {
+    std::cout << kelvin::format_summary_table(rec) << "\nwrote " << (fs::path(out_dir) / "").string()
+              << "{diagnostics.csv, circulation.csv, loops.csv, summary.json}\n";
+  }
+  return exit_ok;
+}
+
+int real_main(int argc, char** argv) {
+  std::vector<std::string> args(argv, argv + argc);
+
+  CLI::App app{"kelvin: particle methods (SPH, HPM) on the rotating shallow-water equations, checked against "
+               "Kelvin's circulation theorem.",
+               "kelvin"};
+  app.require_subcommand(1);
+  app.footer("Exit codes: 0 success, 1 run or write failure, 2 bad command line or configuration.\n"
+             "See `kelvin keys` for every case-file key.");
+
+  std::string config_path, out_dir;
+  std::vector<std::string> sets;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "Run a case file and write its diagnostics into --out DIR.");
+  run->add_option("config", config_path, "Case file (TOML), e.g. studies/two_vortex.toml")->required();
+  run->add_option("-o,--out", out_dir, "Output directory (created if absent; files replaced atomically)")->required();
+  run->add_option("--set", sets,
+                  "Override a case-file key before validation, as key=value with a TOML value, "
+                  "e.g. --set time.dt=0.005 --set output.revolutions=[3] --set method.name=sph; repeatable")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUE");
+  run->add_flag("-q,--quiet", quiet, "No progress line and no summary table");
+
+  app.add_subcommand("keys", "Print the documentation of every case-file key (Markdown).");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    error(std::string(e.what()) + " (see kelvin --help)");
+    return exit_usage;
+  }
+
+  if (app.got_subcommand("keys")) {
+    std::cout << kelvin::config_keys_markdown();
+    return exit_ok;
+  }
+  return cmd_run(args, config_path, out_dir, sets, quiet);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return real_main(argc, argv);
+  } catch (const std::exception& e) {
+    error(std::string("unexpected failure: ") + e.what());
+  } catch (...) {
+    error("unexpected failure (unknown exception)");
+  }
+  return exit_failure;
+}
