@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <initializer_list>
 #include <numbers>
 #include <set>
@@ -367,6 +369,20 @@ TEST(Config, ValidateConfigBuiltInCode) {
   bad = c;
   bad.physics.periodic = false;  // with HPM
   EXPECT_THROW(kelvin::validate_config(bad), ConfigError);
+}
+
+TEST(Config, ReadmeKeyTableIsCurrent) {
+  // README.md embeds `kelvin keys` between markers; a key added or changed in the schema must
+  // be documented there too (regenerate: see the README section "Case-file keys").
+  std::ifstream in(std::filesystem::path(KELVIN_SOURCE_DIR) / "README.md");
+  ASSERT_TRUE(in) << "README.md not found";
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string begin = "<!-- BEGIN kelvin keys -->\n", end = "<!-- END kelvin keys -->";
+  const auto a = text.find(begin), b = text.find(end);
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  EXPECT_EQ(text.substr(a + begin.size(), b - a - begin.size()), kelvin::config_keys_markdown())
+      << "README.md's key table is stale: rerun `build/kelvin keys` into it";
 }
 
 }  // namespace
