@@ -894,6 +894,11 @@ void resolve(Walk& w, const Reader& rd) {
     fail_at("physics.f0", "initial.kind = \"" + kind +
                               "\" requires physics.f0 != 0 (the vortices are in quasi-geostrophic balance, "
                               "u = (c0/f0) J grad h); got physics.f0 = 0");
+  if ((c.initial.kind == InitialKind::two_vortex || c.initial.kind == InitialKind::gaussian_vortex ||
+       c.initial.kind == InitialKind::wave) && !c.physics.periodic)
+    fail_at("domain.boundary", "initial.kind = \"" + kind +
+                                   "\" requires domain.boundary = \"periodic\" (its depth is a Fourier series on "
+                                   "the periodic square); got \"free\" (use \"taylor_green\" or \"rest\" there)");
   if (c.initial.kind == InitialKind::wave) {
     if (!(std::abs(c.initial.amplitude) < c.physics.H))
       fail_at("initial.amplitude", "initial.amplitude = " + fmt_num(c.initial.amplitude) +
@@ -1202,7 +1207,7 @@ std::string config_keys_markdown() {
        "- Cross-field rules: `method.name = \"hpm\"` requires `domain.boundary = \"periodic\"`; `two_vortex` and\n"
        "  `gaussian_vortex` and `output.revolutions` require `physics.f0 != 0`; periodic SPH needs the kernel\n"
        "  support (2 hs, Gaussian 3 hs, hs = h_factor L/n) below L/2; `wave` needs |amplitude| < H and a\n"
-       "  non-zero mode; each `rings[].sample_M` divides `rings[].M`; `controls.grid_gradient_force` is HPM only.\n"
+       "  non-zero mode; the vortices and the wave need a periodic domain; each `rings[].sample_M` divides `rings[].M`; `controls.grid_gradient_force` is HPM only.\n"
        "- Keys of the other initial conditions are accepted and ignored (so `--set initial.kind=...` works).\n"
        "- `[[rings]]` may repeat; without it the run has no tracer loops. Revolution = 4*pi/|f0|.\n"
        "- The `controls` keys are DELIBERATELY WRONG negative controls (METHOD 7): never for a real result.\n\n"

@@ -106,6 +106,8 @@ TEST_F(Cli, BadConfigurationsFailCleanlyAndWriteNothing) {
       {"wrong_type", "[particles]\nn = \"many\"\n[output]\ntimes = [0.02]\n", {}, {"particles.n", "integer"}},
       {"sample_M", "[[rings]]\nM = 16\nsample_M = [5]\n[output]\ntimes = [0.02]\n", {}, {"rings[0].sample_M", "divide"}},
       {"not_whole_steps", "[output]\ntimes = [0.015]\n", {}, {"output.times[0]", "whole number of steps"}},
+      {"vortex_free", "[domain]\nboundary = \"free\"\n[method]\nname = \"sph\"\n[output]\ntimes = [0.02]\n", {},
+       {"domain.boundary", "Fourier series"}},
       {"hpm_free", "[domain]\nboundary = \"free\"\n[output]\ntimes = [0.02]\n", {}, {"domain.boundary", "periodic"}},
       {"syntax", "[time\ndt = 0.01\n", {}, {"TOML syntax error"}},
       {"bad_set", k_tiny, {"time.dt=-1"}, {"time.dt = -1", "> 0"}},

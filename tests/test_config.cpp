@@ -249,7 +249,11 @@ TEST(Config, OutputTimesWholeStepsIncreasingExactlyOne) {
 TEST(Config, CrossFieldRules) {
   expect_error("[domain]\nboundary = \"free\"\n" + k_minimal,
                {"method.name = \"hpm\"", "requires domain.boundary = \"periodic\""});
-  EXPECT_NO_THROW(parse_config("[domain]\nboundary = \"free\"\n[method]\nname = \"sph\"\n" + k_minimal, "case.toml"));
+  const std::string free_sph = "[domain]\nboundary = \"free\"\n[method]\nname = \"sph\"\n";
+  EXPECT_NO_THROW(parse_config(free_sph + "[initial]\nkind = \"rest\"\n" + k_minimal, "case.toml"));
+  // The vortices' and the wave's depth is a periodic Fourier series: not on the unbounded plane.
+  expect_error(free_sph + k_minimal, {"initial.kind = \"two_vortex\"", "domain.boundary = \"periodic\""});
+  expect_error(free_sph + "[initial]\nkind = \"wave\"\n" + k_minimal, {"initial.kind = \"wave\""});
   expect_error("[physics]\nf0 = 0\n[output]\ntimes = [1]\n", {"initial.kind = \"two_vortex\"", "physics.f0 != 0"});
   expect_error("[physics]\nf0 = 0\n[initial]\nkind = \"gaussian_vortex\"\n[output]\ntimes = [1]\n",
                {"gaussian_vortex", "physics.f0 != 0"});
@@ -259,8 +263,7 @@ TEST(Config, CrossFieldRules) {
   EXPECT_NO_THROW(parse_config(sph + "[sph]\nh_factor = 3.9\n", "case.toml"));  // 2 * 3.9 / 16 < 1/2
   expect_error(sph + "[sph]\nh_factor = 4\n", {"sph.h_factor = 4", "L/2"});
   expect_error(sph + "[sph]\nh_factor = 2.7\nkernel = \"gaussian\"\n", {"sph.h_factor = 2.7", "3 hs"});
-  EXPECT_NO_THROW(parse_config("[domain]\nboundary = \"free\"\n[method]\nname = \"sph\"\n[sph]\nh_factor = 40\n" +
-                                   k_minimal,
+  EXPECT_NO_THROW(parse_config(free_sph + "[sph]\nh_factor = 40\n[initial]\nkind = \"taylor_green\"\n" + k_minimal,
                                "case.toml"));  // no periodic images in free space
   expect_error("[method]\nname = \"sph\"\n[controls]\ngrid_gradient_force = true\n" + k_minimal,
                {"controls.grid_gradient_force", "hpm"});
