@@ -16,6 +16,11 @@ option(KELVIN_BUILD_BENCH "Build the Google Benchmark suite" ON)
 # -fno-math-errno: sqrt/exp without errno handling vectorise (about 4x in kernel loops, see issue 5).
 # No -ffast-math: results must not depend on reassociation, and NaN checks must keep working.
 add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno)
+# GCC 12 reports -Wrestrict false positives inside std::string's operator+ at -O3 (GCC bug
+# 105329, fixed in 13); silence that one diagnostic there rather than contort string code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
@@ -34,6 +39,11 @@ configure_file(solver/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/kelvin/bui
 
 add_subdirectory(solver)
 add_subdirectory(studies)
+
+# The one main(): every subcommand of `kelvin`.
+add_executable(kelvin solver/kelvin_main.cpp)
+target_link_libraries(kelvin PRIVATE kelvin_solver kelvin_study CLI11::CLI11)
+set_target_properties(kelvin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(KELVIN_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,6 @@
 # The solver library: physics, particle state, SPH and HPM models, integrators, loops,
-# diagnostics, initial conditions, configuration, and the run loop. One main() (kelvin_main.cpp).
+# diagnostics, initial conditions, configuration, and the run loop. The one main(),
+# kelvin_main.cpp, is built at the top level because it also links the study framework.
 add_library(kelvin_solver
   hpm/hpm_model.cpp
   sph/cell_list.cpp
@@ -17,7 +18,3 @@ add_library(kelvin_solver
 target_include_directories(kelvin_solver PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(kelvin_solver PUBLIC PkgConfig::FFTW3 Eigen3::Eigen nlohmann_json::nlohmann_json
                       PRIVATE tomlplusplus::tomlplusplus)
-
-add_executable(kelvin kelvin_main.cpp)
-target_link_libraries(kelvin PRIVATE kelvin_solver CLI11::CLI11)
-set_target_properties(kelvin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1281,4 +1281,8 @@ std::string_view to_string(RingShape k) { return k == RingShape::circle ? "circl
 
 const std::vector<std::string>& integrator_names() { return k_integrators; }
 
+std::string closest_name(std::string_view given, const std::vector<std::string>& candidates) {
+  return closest(given, candidates);
+}
+
 }  // namespace kelvin

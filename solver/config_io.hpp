@@ -47,6 +47,10 @@ void validate_config(const RunConfig& cfg);
 // std::invalid_argument with the reason when the text is not of that form or is not finite.
 double parse_pi_expression(std::string_view text);
 
+// The candidate closest to `given` by edit distance (dotted names compared whole and by their
+// last component), or "" when none is close enough to be a useful suggestion.
+std::string closest_name(std::string_view given, const std::vector<std::string>& candidates);
+
 // One documented key, as listed by `kelvin keys`. Ring keys are named "rings[].key".
 struct KeyDoc {
   std::string name;      // dotted name, e.g. "time.dt"

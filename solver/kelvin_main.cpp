@@ -6,12 +6,12 @@
 //       atomically, and print a summary table. A bad configuration writes nothing.
 //   kelvin keys
 //       Print the documentation of every case-file key (Markdown).
+//   kelvin study SPEC --out DIR [--size smoke] [--list | --count | --case I | --merge] [--gate]
+//       Run a study (studies/study_cli.hpp): cases, resumable records, tables, the gate.
 //
 // Exit codes: 0 success; 1 the run or the writing failed; 2 bad command line or configuration.
 // Example: kelvin run studies/two_vortex.toml --out out/two_vortex --set output.revolutions=[3]
-#include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -23,7 +23,9 @@
 #include <CLI/CLI.hpp>
 
 #include "solver/config_io.hpp"
+#include "solver/progress.hpp"
 #include "solver/provenance.hpp"
+#include "studies/study_cli.hpp"
 #include "solver/run.hpp"
 #include "solver/run_output.hpp"
 
@@ -34,35 +36,6 @@ constexpr int exit_failure = 1;
 constexpr int exit_usage = 2;
 
 void error(const std::string& msg) { std::cerr << "kelvin: error: " << msg << std::endl; }
-
-// A one-line progress display on a terminal, redrawn at most four times a second.
-class Progress {
- public:
-  explicit Progress(bool enabled) : enabled_(enabled) {}
-  ~Progress() { finish(); }
-  void operator()(long done, long total, double t) {
-    if (!enabled_) return;
-    auto now = std::chrono::steady_clock::now();
-    if (done < total && now - last_ < std::chrono::milliseconds(250)) return;
-    last_ = now;
-    double pct = total > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0;
-    std::fprintf(stderr, "\rkelvin: step %ld/%ld  t = %.4g  %5.1f%%   ", done, total, t, pct);
-    std::fflush(stderr);
-    drawn_ = true;
-  }
-  void finish() {
-    if (drawn_) {
-      std::fputs("\r\033[K", stderr);  // clear the progress line
-      std::fflush(stderr);
-      drawn_ = false;
-    }
-  }
-
- private:
-  bool enabled_;
-  bool drawn_ = false;
-  std::chrono::steady_clock::time_point last_{};
-};
 
 int cmd_run(const std::vector<std::string>& args, const std::string& config_path, const std::string& out_dir,
             const std::vector<std::string>& sets, bool quiet) {
@@ -92,8 +65,10 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
   // 2. The run.
   kelvin::RunRecord rec;
   try {
-    Progress progress(!quiet && ::isatty(STDERR_FILENO));
-    rec = kelvin::run_case(cfg, [&progress](long done, long total, double t) { progress(done, total, t); });
+    kelvin::ProgressLine progress(!quiet);
+    progress.set_prefix("kelvin: " + cfg.name);
+    const double t_end = cfg.output_times.empty() ? 0.0 : cfg.output_times.back();
+    rec = kelvin::run_case(cfg, [&](long done, long total, double t) { progress.update(done, total, t, t_end); });
     progress.finish();
   } catch (const std::exception& e) {
     error(std::string("run failed: ") + e.what());
@@ -138,6 +113,8 @@ int real_main(int argc, char** argv) {
   run->add_flag("-q,--quiet", quiet, "No progress line and no summary table");
 
   app.add_subcommand("keys", "Print the documentation of every case-file key (Markdown).");
+  kelvin::study::StudyCommand study_cmd;
+  kelvin::study::add_study_subcommand(app, study_cmd);
 
   try {
     app.parse(argc, argv);
@@ -153,6 +130,10 @@ int real_main(int argc, char** argv) {
   if (app.got_subcommand("keys")) {
     std::cout << kelvin::config_keys_markdown();
     return exit_ok;
+  }
+  if (app.got_subcommand("study")) {
+    study_cmd.args = args;
+    return kelvin::study::run_study_command(study_cmd);
   }
   return cmd_run(args, config_path, out_dir, sets, quiet);
 }

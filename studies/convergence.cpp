@@ -155,6 +155,23 @@ SeriesAnalysis analyze(const Series& s) {
     }
   }
 
+  // 3b. Sign: asymptotically e ~ C h^p keeps the sign of C. Points coarser than the last sign
+  // change (counted from the fine end) are pre-asymptotic: the leading term does not dominate
+  // there yet, and |e| near a zero crossing says nothing about the rate.
+  if (!left.empty()) {
+    const bool fine_sign = std::signbit(pts[left.back()].error);
+    std::size_t keep_from = left.size() - 1;
+    while (keep_from > 0 && std::signbit(pts[left[keep_from - 1]].error) == fine_sign) --keep_from;
+    if (keep_from > 0) {
+      const double at = pts[left[keep_from]].value;
+      for (std::size_t j = 0; j < keep_from; ++j)
+        pts[left[j]].drop_reason = "pre-asymptotic: e changes sign between " + s.axis + " = " +
+                                   format_number("%g", pts[left[keep_from - 1]].value) + " and " +
+                                   format_number("%g", at) + ", coarser than the points kept";
+      left.erase(left.begin(), left.begin() + static_cast<std::ptrdiff_t>(keep_from));
+    }
+  }
+
   // 4. Asymptotic window: drop the coarsest while it disagrees with the finer pairs.
   const double tol = s.window_tolerance;
   while (left.size() >= 4) {

@@ -10,7 +10,7 @@
 //   "M"  (loop resolution)  h = 1/M    finer = larger M
 //   "N"  (particles / side) h = 1/N    finer = larger N
 //   "dt" (time step)        h = dt     finer = smaller dt
-// Everything is done on |error| (the sign of an error says nothing about its rate).
+// Rates are computed on |error|; the sign is used only to find the asymptotic range (3b).
 //
 // Algorithm of analyze(), in this order:
 //  1. Sort the points coarse -> fine (h decreasing). Values must be finite, > 0 and distinct
@@ -21,6 +21,10 @@
 //  3. Round-off floor: drop every point with |e| <= floor (default 1e-13), and every point whose
 //     error is zero or not finite. Below ~1e-13 an error of O(1) quantities in double precision
 //     is round-off (~1e3 ulps), and its "rate" measures nothing but the arithmetic.
+//  3b. Sign: asymptotically e ~ C h^p has the fixed sign of C, so every point coarser than the
+//     last sign change (counted from the finest point) is dropped as pre-asymptotic: the
+//     leading term does not dominate there yet, and |e| near a zero crossing is no rate.
+//     (Errors that are magnitudes by construction, such as max |dH|, are never affected.)
 //  4. Asymptotic window (only the coarse end; local orders now recomputed between neighbours
 //     among the points left): while at least 4 points are left (so that >= 3 remain after a
 //     drop), compare the local order of the coarsest point (with its neighbour) against the

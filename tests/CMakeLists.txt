@@ -1,6 +1,7 @@
 # GoogleTest suites, one executable per file, discovered into CTest with labels:
 #   unit        building blocks (splines, kernels, models, integrators, config)
 #   regression  short whole runs checked against properties known in advance
+#   gate        the CI gate: second-order circulation, and every negative control caught
 include(GoogleTest)
 
 function(kelvin_test name label)
@@ -22,3 +23,6 @@ kelvin_test(test_cli regression)
 add_dependencies(test_cli kelvin)
 kelvin_test(test_wave regression)
 kelvin_test(test_circulation regression)
+kelvin_test(test_study regression)
+add_dependencies(test_study kelvin)
+kelvin_test(test_gate gate)

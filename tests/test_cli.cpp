@@ -3,83 +3,23 @@
 // diagnostics.csv, circulation.csv, loops.csv and summary.json with the documented headers.
 // KELVIN_EXE (the built binary) and KELVIN_SOURCE_DIR come from tests/CMakeLists.txt.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#ifndef KELVIN_EXE
-#error "KELVIN_EXE must name the kelvin binary (see tests/CMakeLists.txt)"
-#endif
+#include "cli_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using kelvin::testing::read_file;
+using kelvin::testing::Result;
+using kelvin::testing::shell_quote;
+using kelvin::testing::write_text;
 
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("kelvin_test_cli_" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  // Run kelvin with the given (already shell-quoted) argument string.
-  Result kelvin(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = shell_quote(KELVIN_EXE) + " " + args + " >" + shell_quote(out.string()) + " 2>" +
-                            shell_quote(err.string()) + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(out);
-    r.err = read_file(err);
-    return r;
-  }
-
-  fs::path case_file(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / (name + ".toml");
-    write_text(p, text);
-    return p;
-  }
-
-  fs::path dir_;
-};
+class Cli : public kelvin::testing::KelvinCliTest {};
 
 // A case small enough to run in well under a second: 16^2 particles, an 8^2 grid, one ring.
 const std::string k_tiny =

@@ -113,9 +113,9 @@ TEST(Convergence, BadValuesThrow) {
 }
 
 TEST(Convergence, ExactPowerLawAxisM) {
-  // e_M = 3.7 M^-2 = 3.7 h^2 with h = 1/M, signs alternating (fits use |e|).
+  // e_M = -3.7 M^-2 = -3.7 h^2 with h = 1/M: a negative error of fixed sign (fits use |e|).
   std::vector<double> e = power_law("M", kM, 3.7, 2.0);
-  for (std::size_t i = 0; i < e.size(); i += 2) e[i] = -e[i];
+  for (double& x : e) x = -x;
   const SeriesAnalysis a = analyze(series_of("M", kM, e));
   ASSERT_EQ(a.fit.status, FitStatus::asymptotic) << a.fit.note;
   EXPECT_NEAR(a.fit.order, 2.0, 1e-12);
@@ -206,6 +206,26 @@ TEST(Convergence, PreAsymptoticCoarsePointsDropped) {
     EXPECT_TRUE(a.points[i].drop_reason.empty());
   }
   EXPECT_TRUE(within(a.fit, 1.8, 2.2));
+}
+
+TEST(Convergence, SignChangeMarksCoarsePointsPreAsymptotic) {
+  // The reference case at T = 15 revolutions behaves like this: e_M = +1.4e-2, -6.0e-4, then
+  // +1.6e-4 ... falling at second order. The coarse points before the last sign change are
+  // dropped with that reason, although |e| alone would give them plausible local orders.
+  std::vector<double> e = power_law("M", kM, 3.7, 2.0);
+  e[0] = 1.4e-2 * 3.7 / 20;
+  e[1] = -e[1];
+  const SeriesAnalysis a = analyze(series_of("M", kM, e));
+  ASSERT_EQ(a.fit.status, FitStatus::asymptotic) << a.fit.note;
+  EXPECT_NEAR(a.fit.order, 2.0, 1e-12);
+  EXPECT_EQ(a.fit.n_dropped, 2u);
+  EXPECT_NE(a.points[0].drop_reason.find("changes sign between M = 200 and 400"), std::string::npos)
+      << a.points[0].drop_reason;
+  EXPECT_NE(a.points[1].drop_reason.find("changes sign"), std::string::npos);
+  // Alternating signs all the way down: nothing is asymptotic.
+  std::vector<double> alt = power_law("M", kM, 3.7, 2.0);
+  for (std::size_t i = 0; i < alt.size(); i += 2) alt[i] = -alt[i];
+  EXPECT_EQ(analyze(series_of("M", kM, alt)).fit.status, FitStatus::not_asymptotic);
 }
 
 TEST(Convergence, WindowKeepsAtLeastThreePoints) {

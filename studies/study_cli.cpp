@@ -1,0 +1,151 @@
+// `kelvin study`: list, run, resume and merge the cases of a study. See study_cli.hpp.
+#include "studies/study_cli.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "solver/progress.hpp"
+#include "solver/provenance.hpp"
+#include "studies/study_runner.hpp"
+#include "studies/study_spec.hpp"
+
+namespace kelvin::study {
+
+namespace {
+constexpr int exit_ok = 0, exit_failure = 1, exit_usage = 2, exit_gate = 3;
+void error(const std::string& m) { std::cerr << "kelvin: error: " << m << std::endl; }
+}  // namespace
+
+CLI::App* add_study_subcommand(CLI::App& app, StudyCommand& cmd) {
+  CLI::App* s = app.add_subcommand(
+      "study", "Run a study: refine M, N or dt over independent cases, fit orders, write tables into --out DIR.");
+  s->add_option("spec", cmd.spec, "Study file (TOML), e.g. studies/circulation.toml")->required();
+  s->add_option("-o,--out", cmd.out, "Output directory for the tables (default: none; required to run or merge)");
+  s->add_option("--work", cmd.work, "Folder of case records (default: OUT/cases)");
+  s->add_option("--size", cmd.size, "report (default) or smoke (the study's [smoke] table)")
+      ->check(CLI::IsMember({"report", "smoke"}));
+  s->add_flag("--list", cmd.list, "List the cases and whether each has a record");
+  s->add_flag("--count", cmd.count, "Print the number of cases");
+  s->add_option("--case", cmd.case_index, "Run only case I (0-based), storing its record");
+  s->add_flag("--merge", cmd.merge, "Only fit and write the tables from stored records");
+  s->add_flag("--gate", cmd.gate, "Exit with status 3 if any gate verdict is not as expected");
+  s->add_flag("-q,--quiet", cmd.quiet, "No progress line and no summary");
+  s->footer("Exit codes: 0 ok, 1 run or write failure, 2 bad command line or study file, 3 gate failed.");
+  return s;
+}
+
+int run_study_command(const StudyCommand& cmd) {
+  namespace fs = std::filesystem;
+  StudySpec spec;
+  std::vector<CaseSpec> cases;
+  try {
+    spec = load_study(cmd.spec, cmd.size);
+    cases = expand_cases(spec);
+  } catch (const std::exception& e) {
+    error(e.what());
+    return exit_usage;
+  }
+  const int modes = int(cmd.list) + int(cmd.count) + int(cmd.merge) + int(cmd.case_index >= 0);
+  if (modes > 1) {
+    error("--list, --count, --case and --merge exclude each other");
+    return exit_usage;
+  }
+  if (cmd.count) {
+    std::cout << cases.size() << "\n";
+    return exit_ok;
+  }
+  const fs::path work = !cmd.work.empty() ? fs::path(cmd.work) : (cmd.out.empty() ? fs::path() : fs::path(cmd.out) / "cases");
+  if (cmd.list) {
+    std::printf("%-5s %-16s %-8s %s\n", "case", "hash", "status", "label");
+    for (const auto& c : cases) {
+      const bool done = !work.empty() && load_case_record(work, c).has_value();
+      std::printf("%-5zu %-16s %-8s %s\n", c.index, c.hash.c_str(), done ? "done" : "to run", c.label.c_str());
+    }
+    return exit_ok;
+  }
+  if (cmd.out.empty()) {
+    error("--out DIR is required to run or merge a study");
+    return exit_usage;
+  }
+  {
+    std::error_code ec;
+    for (const fs::path& p : {fs::path(cmd.out), work})
+      if (fs::exists(p, ec) && !fs::is_directory(p, ec)) {
+        error(p.string() + ": exists and is not a directory");
+        return exit_usage;
+      }
+  }
+  if (cmd.case_index >= static_cast<long>(cases.size())) {
+    error("--case " + std::to_string(cmd.case_index) + " is out of range: this study has " +
+          std::to_string(cases.size()) + " cases (0 to " + std::to_string(cases.size() - 1) + ")");
+    return exit_usage;
+  }
+  const Provenance prov = collect_provenance(cmd.args);
+
+  // Run (or reuse) the cases asked for.
+  std::vector<CaseRecord> records;
+  if (!cmd.merge) {
+    ProgressLine progress(!cmd.quiet);
+    for (const auto& c : cases) {
+      if (cmd.case_index >= 0 && static_cast<long>(c.index) != cmd.case_index) continue;
+      progress.set_prefix("kelvin study " + spec.name + ": case " + std::to_string(c.index + 1) + " of " +
+                          std::to_string(cases.size()) + " (" + c.label + ")");
+      const double t_end = c.config.output_times.empty() ? 0.0 : c.config.output_times.back();
+      try {
+        bool computed = false;
+        records.push_back(run_or_load_case(c, work, prov, &computed, [&](long d, long n, double t) {
+          progress.update(d, n, t, t_end);
+        }));
+        progress.finish();
+        if (!cmd.quiet)
+          std::fprintf(stderr, "kelvin study %s: case %zu of %zu (%s) %s\n", spec.name.c_str(), c.index + 1,
+                       cases.size(), c.label.c_str(),
+                       computed ? ("done in " + std::to_string(records.back().wall_seconds) + " s").c_str()
+                                : "reused");
+      } catch (const std::exception& e) {
+        progress.finish();
+        error("case " + std::to_string(c.index) + " (" + c.label + ") failed: " + e.what());
+        return exit_failure;
+      }
+    }
+    if (cmd.case_index >= 0) return exit_ok;
+  } else {
+    for (const auto& c : cases)
+      if (auto r = load_case_record(work, c)) records.push_back(*r);
+  }
+
+  // Merge: fits, tables, gate.
+  StudyResult result;
+  try {
+    result = merge_study(spec, cases, records, prov);
+  } catch (const StudyError& e) {
+    error(e.what());
+    return exit_usage;
+  } catch (const std::exception& e) {
+    error(std::string("merging failed: ") + e.what());
+    return exit_failure;
+  }
+  try {
+    const auto names = write_study_outputs(cmd.out, spec, result, prov);
+    if (!cmd.quiet) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      std::cout << "kelvin study " << spec.name << ": wrote " << (fs::path(cmd.out) / "").string() << "{" << list
+                << "}\n";
+      for (const auto& g : result.gate)
+        std::cout << "  gate " << (g.variant.empty() ? spec.name : g.variant) << ": " << (g.passed ? "pass" : "fail")
+                  << " (expected " << g.expect << ") " << g.detail << (g.as_expected ? "" : "  UNEXPECTED") << "\n";
+    }
+  } catch (const std::exception& e) {
+    error(std::string("writing the tables failed: ") + e.what());
+    return exit_failure;
+  }
+  if (cmd.gate && !result.gate_ok()) {
+    error("gate: at least one verdict is not as expected (see " + (fs::path(cmd.out) / "gate.md").string() + ")");
+    return exit_gate;
+  }
+  return exit_ok;
+}
+
+}  // namespace kelvin::study

@@ -1,0 +1,515 @@
+// Case records, resumable case runs, merging into the convergence table, the gate, and the
+// study's report files. See study_runner.hpp.
+#include "studies/study_runner.hpp"
+
+#include <gsl/gsl_fit.h>
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "solver/atomic_file.hpp"
+#include "solver/config_io.hpp"
+#include "solver/integrators.hpp"
+#include "studies/convergence_writers.hpp"
+
+namespace kelvin::study {
+
+namespace {
+
+std::string hex64(std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, h);
+  return buf;
+}
+
+std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 1469598103934665603ULL) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+std::string num(const char* f, double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+// Output times are stored in time units; tables speak revolutions, rounded so that keys match.
+double revolutions(double t, double period) {
+  if (!std::isfinite(period) || period <= 0) return NAN;
+  return std::round(t / period * 1e9) / 1e9;
+}
+
+// Least-squares slope of y on x (GSL); NaN with fewer than two points.
+double slope(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.size() < 2) return NAN;
+  double c0, c1, cov00, cov01, cov11, sumsq;
+  gsl_fit_linear(x.data(), 1, y.data(), 1, x.size(), &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
+  return c1;
+}
+
+}  // namespace
+
+const std::string& binary_hash() {
+  static const std::string h = [] {
+    std::ifstream in("/proc/self/exe", std::ios::binary);
+    if (!in) return std::string("unknown");
+    std::uint64_t acc = 1469598103934665603ULL;
+    std::vector<char> buf(1 << 16);
+    while (in) {
+      in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+      acc = fnv1a(std::string_view(buf.data(), static_cast<std::size_t>(in.gcount())), acc);
+    }
+    return hex64(acc);
+  }();
+  return h;
+}
+
+CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Provenance& prov) {
+  CaseRecord r;
+  r.hash = c.hash;
+  r.binary = binary_hash();
+  r.variant = c.variant;
+  r.label = c.label;
+  r.axis_values = c.axis_values;
+  r.config = config_to_json(rec.config);
+  r.provenance = kelvin::to_json(prov);
+  r.revolution_period = rec.config.physics.revolution_period();
+  r.circulation = rec.circulation;
+  r.loops = rec.loops;
+  for (double t : rec.config.output_times) {
+    double worst = 0;
+    for (const auto& d : rec.diagnostics)
+      if (d.t <= t * (1 + 1e-12)) worst = std::max(worst, std::abs(d.energy_rel_error));
+    r.energy_by_output.emplace_back(t, worst);
+  }
+  r.max_energy_error = rec.max_energy_rel_error;
+  // Secular drift: the envelope of |dH| / available per revolution (or per 1/20 of the run
+  // without rotation), and its least-squares slope against time in revolutions.
+  if (!rec.diagnostics.empty()) {
+    const double t_end = rec.diagnostics.back().t;
+    const double period = std::isfinite(r.revolution_period) ? r.revolution_period : t_end / 20;
+    std::map<long, double> env;
+    for (const auto& d : rec.diagnostics) {
+      if (d.t <= 0) continue;
+      const long w = static_cast<long>(std::ceil(d.t / period - 1e-9)) - 1;
+      env[w] = std::max(env[w], std::abs(d.energy_rel_error));
+    }
+    std::vector<double> x, y;
+    for (const auto& [w, e] : env) {
+      x.push_back(w + 0.5);
+      y.push_back(e);
+    }
+    r.energy_drift_per_rev = slope(x, y);
+    const auto& d0 = rec.diagnostics.front();
+    const double scale = std::sqrt(2 * d0.mass * d0.kinetic);
+    double worst = 0;
+    for (const auto& d : rec.diagnostics) worst = std::max(worst, std::hypot(d.px - d0.px, d.py - d0.py));
+    r.momentum_drift = scale > 0 ? worst / scale : NAN;
+  }
+  r.steps = rec.steps;
+  r.wall_seconds = rec.wall_seconds;
+  r.steps_per_second = rec.steps_per_second;
+  r.n_particles = rec.n_particles;
+  r.n_tracers = rec.n_tracers;
+  const double points = static_cast<double>(rec.n_particles + rec.n_tracers);
+  r.ns_per_particle_step = rec.steps > 0 ? rec.wall_seconds / (rec.steps * points) * 1e9 : NAN;
+  return r;
+}
+
+namespace {
+nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+double num_from(const nlohmann::json& j) { return j.is_null() ? NAN : j.get<double>(); }
+}  // namespace
+
+nlohmann::json to_json(const CaseRecord& r) {
+  nlohmann::json j;
+  j["kelvin_case_record"] = 1;
+  j["hash"] = r.hash;
+  j["binary"] = r.binary;
+  j["variant"] = r.variant;
+  j["label"] = r.label;
+  j["axis_values"] = nlohmann::json::array();
+  for (const auto& [k, v] : r.axis_values) j["axis_values"].push_back({k, v});
+  j["config"] = r.config;
+  j["provenance"] = r.provenance;
+  j["revolution_period"] = num_or_null(r.revolution_period);
+  j["circulation"] = nlohmann::json::array();
+  for (const auto& c : r.circulation) j["circulation"].push_back({c.t, c.ring, c.M, c.circulation, c.rel_error});
+  j["loops"] = nlohmann::json::array();
+  for (const auto& l : r.loops)
+    j["loops"].push_back({l.t, l.ring, l.M, l.length, l.area, l.max_turning, l.max_segment_dx});
+  j["energy_by_output"] = nlohmann::json::array();
+  for (const auto& [t, e] : r.energy_by_output) j["energy_by_output"].push_back({t, e});
+  j["max_energy_error"] = num_or_null(r.max_energy_error);
+  j["energy_drift_per_rev"] = num_or_null(r.energy_drift_per_rev);
+  j["momentum_drift"] = num_or_null(r.momentum_drift);
+  j["steps"] = r.steps;
+  j["wall_seconds"] = r.wall_seconds;
+  j["steps_per_second"] = r.steps_per_second;
+  j["ns_per_particle_step"] = num_or_null(r.ns_per_particle_step);
+  j["n_particles"] = r.n_particles;
+  j["n_tracers"] = r.n_tracers;
+  return j;
+}
+
+CaseRecord case_record_from_json(const nlohmann::json& j) {
+  if (!j.is_object() || j.value("kelvin_case_record", 0) != 1) throw StudyError("not a kelvin case record");
+  CaseRecord r;
+  r.hash = j.at("hash").get<std::string>();
+  r.binary = j.at("binary").get<std::string>();
+  r.variant = j.at("variant").get<std::string>();
+  r.label = j.at("label").get<std::string>();
+  for (const auto& a : j.at("axis_values")) r.axis_values.emplace_back(a.at(0).get<std::string>(), a.at(1).get<double>());
+  r.config = j.at("config");
+  r.provenance = j.at("provenance");
+  r.revolution_period = num_from(j.at("revolution_period"));
+  for (const auto& c : j.at("circulation"))
+    r.circulation.push_back({c.at(0).get<double>(), c.at(1).get<std::size_t>(), c.at(2).get<std::size_t>(),
+                             num_from(c.at(3)), num_from(c.at(4))});
+  for (const auto& l : j.at("loops"))
+    r.loops.push_back({l.at(0).get<double>(), l.at(1).get<std::size_t>(), l.at(2).get<std::size_t>(),
+                       num_from(l.at(3)), num_from(l.at(4)), num_from(l.at(5)), num_from(l.at(6))});
+  for (const auto& e : j.at("energy_by_output")) r.energy_by_output.emplace_back(e.at(0).get<double>(), num_from(e.at(1)));
+  r.max_energy_error = num_from(j.at("max_energy_error"));
+  r.energy_drift_per_rev = num_from(j.at("energy_drift_per_rev"));
+  r.momentum_drift = num_from(j.at("momentum_drift"));
+  r.steps = j.at("steps").get<long>();
+  r.wall_seconds = j.at("wall_seconds").get<double>();
+  r.steps_per_second = j.at("steps_per_second").get<double>();
+  r.ns_per_particle_step = num_from(j.at("ns_per_particle_step"));
+  r.n_particles = j.at("n_particles").get<std::size_t>();
+  r.n_tracers = j.at("n_tracers").get<std::size_t>();
+  return r;
+}
+
+std::optional<CaseRecord> load_case_record(const std::filesystem::path& work, const CaseSpec& c) {
+  const auto path = work / (c.hash + ".json");
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  try {
+    CaseRecord r = case_record_from_json(nlohmann::json::parse(in));
+    if (r.hash != c.hash || r.binary != binary_hash()) return std::nullopt;  // another build: recompute
+    r.label = c.label;  // labels are presentation, not identity
+    r.variant = c.variant;
+    return r;
+  } catch (const std::exception&) {
+    return std::nullopt;  // unreadable or from an older format: recompute
+  }
+}
+
+CaseRecord run_or_load_case(const CaseSpec& c, const std::filesystem::path& work, const Provenance& prov,
+                            bool* computed, const CaseProgress& progress) {
+  if (auto r = load_case_record(work, c)) {
+    if (computed) *computed = false;
+    return *r;
+  }
+  const RunRecord rec = run_case(c.config, progress);
+  CaseRecord r = make_case_record(c, rec, prov);
+  ensure_directory(work);
+  write_file_atomic(work / (c.hash + ".json"), to_json(r).dump(1) + "\n");
+  if (computed) *computed = true;
+  return r;
+}
+
+bool StudyResult::gate_ok() const {
+  return std::all_of(gate.begin(), gate.end(), [](const GateVerdict& g) { return g.as_expected; });
+}
+
+namespace {
+
+double quantity_at(const std::string& q, const CaseRecord& r, double t) {
+  if (q == "energy") {
+    for (const auto& [tt, e] : r.energy_by_output)
+      if (std::abs(tt - t) <= 1e-9 * std::max(1.0, t)) return e;
+    return NAN;
+  }
+  // circulation: ring 0, finest M
+  std::size_t best_M = 0;
+  double e = NAN;
+  for (const auto& c : r.circulation)
+    if (c.ring == 0 && std::abs(c.t - t) <= 1e-9 * std::max(1.0, t) && c.M >= best_M) {
+      best_M = c.M;
+      e = c.rel_error;
+    }
+  return e;
+}
+
+std::vector<double> output_times(const CaseRecord& r) {
+  std::vector<double> t;
+  for (const auto& [tt, e] : r.energy_by_output) t.push_back(tt);
+  return t;
+}
+
+int integrator_order(const CaseRecord& r) {
+  return find_integrator(r.config.at("time").at("integrator").get<std::string>()).order;
+}
+
+std::string axes_label(const CaseRecord& r, const std::string& skip) {
+  std::string s;
+  for (const auto& [k, v] : r.axis_values)
+    if (k != skip) {
+      std::ostringstream os;
+      os << k << "=" << v;
+      s += (s.empty() ? "" : " ") + os.str();
+    }
+  return s;
+}
+
+}  // namespace
+
+StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& cases,
+                        const std::vector<CaseRecord>& records, const Provenance& prov) {
+  StudyResult res;
+  std::map<std::string, const CaseRecord*> by_hash;
+  for (const auto& r : records) by_hash[r.hash] = &r;
+  std::string missing;
+  std::string all_hashes;
+  for (const auto& c : cases) {
+    all_hashes += c.hash;
+    auto it = by_hash.find(c.hash);
+    if (it == by_hash.end()) missing += (missing.empty() ? "" : ", ") + std::to_string(c.index) + " (" + c.label + ")";
+    else res.records.push_back(*it->second);
+  }
+  if (!missing.empty())
+    throw StudyError(spec.file.string() + ": no record yet for case(s) " + missing +
+                     "; run them first (kelvin study SPEC --case I, or without --merge)");
+
+  ConvergenceTable& table = res.table;
+  table.set_title(spec.title);
+  table.set_provenance("command", prov.command_line);
+  table.set_provenance("study", spec.file.string() + " (size " + spec.size + ")");
+  table.set_provenance("study_hash", hex64(fnv1a(all_hashes)));
+  table.set_provenance("cases", std::to_string(cases.size()));
+  table.set_provenance("commit", prov.commit);
+  table.set_provenance("compiler", prov.compiler);
+  table.set_provenance("flags", prov.flags);
+  table.set_provenance("build_type", prov.build_type);
+  table.set_provenance("threads", std::to_string(prov.threads));
+  table.set_provenance("date", prov.date);
+  table.set_provenance("host", prov.host);
+  table.set_provenance("binary", binary_hash());
+  std::set<std::string> commits;
+  for (const auto& r : res.records) commits.insert(r.provenance.value("commit", "unknown"));
+  if (commits.size() > 1) {
+    std::string list;
+    for (const auto& c : commits) list += (list.empty() ? "" : ", ") + c;
+    table.add_note("cases were computed at different commits (same binary hash): " + list);
+  }
+  if (!spec.description.empty()) table.add_note(spec.description);
+
+  for (const FitSpec& f : spec.fits) {
+    if (f.axis == "M") {
+      for (const auto& r : res.records) {
+        std::string label = r.variant;
+        const std::string extra = axes_label(r, "M");
+        if (!extra.empty()) label += (label.empty() ? "" : " ") + extra;
+        for (double t : output_times(r)) {
+          Series s;
+          s.quantity = f.quantity;
+          s.axis = "M";
+          s.t_revolutions = revolutions(t, r.revolution_period);
+          s.variant = label;
+          s.p_expected = f.order_from_integrator ? integrator_order(r) : f.order;
+          s.p_tolerance = f.tolerance;
+          s.window_tolerance = f.window_tolerance;
+          s.round_off_floor = f.floor;
+          for (const auto& c : r.circulation) {
+            if (c.ring != 0 || std::abs(c.t - t) > 1e-9 * std::max(1.0, t)) continue;
+            Point p{static_cast<double>(c.M), c.rel_error, {}};
+            for (const auto& l : r.loops)
+              if (l.ring == 0 && l.M == c.M && std::abs(l.t - t) <= 1e-9 * std::max(1.0, t)) {
+                p.annotations = {{"length", l.length},
+                                 {"max_turning_deg", l.max_turning * 180 / M_PI},
+                                 {"max_segment_dx", l.max_segment_dx}};
+              }
+            s.points.push_back(p);
+          }
+          table.add(s);
+        }
+      }
+    } else {
+      // Group the cases that differ only in the fit axis.
+      std::map<std::string, std::vector<const CaseRecord*>> groups;
+      std::vector<std::string> order;
+      for (const auto& r : res.records) {
+        std::string label = r.variant;
+        const std::string extra = axes_label(r, f.axis);
+        if (!extra.empty()) label += (label.empty() ? "" : " ") + extra;
+        if (!groups.count(label)) order.push_back(label);
+        groups[label].push_back(&r);
+      }
+      for (const auto& label : order) {
+        const auto& g = groups[label];
+        for (double t : output_times(*g.front())) {
+          Series s;
+          s.quantity = f.quantity;
+          s.axis = f.axis;
+          s.t_revolutions = revolutions(t, g.front()->revolution_period);
+          s.variant = label;
+          s.p_expected = f.order_from_integrator ? integrator_order(*g.front()) : f.order;
+          s.p_tolerance = f.tolerance;
+          s.window_tolerance = f.window_tolerance;
+          s.round_off_floor = f.floor;
+          for (const CaseRecord* r : g) {
+            double v = NAN;
+            for (const auto& [k, x] : r->axis_values)
+              if (k == f.axis) v = x;
+            s.points.push_back({v, quantity_at(f.quantity, *r, t), {}});
+          }
+          table.add(s);
+        }
+      }
+    }
+  }
+
+  if (spec.gate.enabled) {
+    const auto analyses = table.analyze();
+    for (const auto& var : spec.variants) {
+      GateVerdict g;
+      g.variant = var.name;
+      g.expect = var.expect;
+      bool found = false;
+      for (const auto& a : analyses) {
+        const Series& s = a.series;
+        if (s.quantity != spec.gate.quantity || s.axis != spec.gate.axis) continue;
+        if (!(std::abs(s.t_revolutions - spec.gate.revolutions) < 1e-6)) continue;
+        if (s.variant != var.name && s.variant.rfind(var.name + " ", 0) != 0) continue;
+        found = true;
+        g.fit = a.fit;
+        g.passed = within(a.fit, spec.gate.low, spec.gate.high);
+        std::ostringstream os;
+        if (a.fit.status == FitStatus::asymptotic)
+          os << "order " << num("%.4f", a.fit.order) << ", 95% CI [" << num("%.4f", a.fit.ci_low) << ", "
+             << num("%.4f", a.fit.ci_high) << "]";
+        else
+          os << "not asymptotic" << (a.fit.note.empty() ? "" : ": " + a.fit.note);
+        g.detail = os.str();
+        break;
+      }
+      if (!found) {
+        g.passed = false;
+        g.detail = "no series for the gate (quantity " + spec.gate.quantity + ", axis " + spec.gate.axis +
+                   ", T = " + num("%g", spec.gate.revolutions) + " revolutions)";
+      }
+      g.as_expected = var.expect == "any" || (var.expect == "pass") == g.passed;
+      res.gate.push_back(g);
+    }
+  }
+  return res;
+}
+
+namespace {
+
+std::string cases_csv(const StudyResult& r, const std::string& prov_lines) {
+  std::string out = prov_lines;
+  out += "index,label,hash,steps,wall_seconds,steps_per_second,ns_per_particle_step,n_particles,n_tracers,"
+         "max_energy_error,energy_drift_per_rev,momentum_drift\n";
+  for (std::size_t i = 0; i < r.records.size(); ++i) {
+    const auto& c = r.records[i];
+    out += std::to_string(i) + "," + c.label + "," + c.hash + "," + std::to_string(c.steps) + "," +
+           num("%.6g", c.wall_seconds) + "," + num("%.6g", c.steps_per_second) + "," +
+           num("%.6g", c.ns_per_particle_step) + "," + std::to_string(c.n_particles) + "," +
+           std::to_string(c.n_tracers) + "," + num("%.17g", c.max_energy_error) + "," +
+           num("%.17g", c.energy_drift_per_rev) + "," + num("%.17g", c.momentum_drift) + "\n";
+  }
+  return out;
+}
+
+std::string md_or_dash(const char* f, double v) {
+  const std::string s = num(f, v);
+  return s.empty() ? "—" : s;
+}
+
+std::string cases_md(const StudyResult& r) {
+  std::string out =
+      "| # | case | steps | wall [s] | steps/s | ns per point-step | max \\|dH\\|/avail | drift /rev | "
+      "momentum drift |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (std::size_t i = 0; i < r.records.size(); ++i) {
+    const auto& c = r.records[i];
+    out += "| " + std::to_string(i) + " | " + (c.label.empty() ? "—" : c.label) + " | " + std::to_string(c.steps) +
+           " | " + md_or_dash("%.2f", c.wall_seconds) + " | " + md_or_dash("%.0f", c.steps_per_second) + " | " +
+           md_or_dash("%.1f", c.ns_per_particle_step) + " | " + md_or_dash("%.3e", c.max_energy_error) + " | " +
+           md_or_dash("%.2e", c.energy_drift_per_rev) + " | " + md_or_dash("%.2e", c.momentum_drift) + " |\n";
+  }
+  return out;
+}
+
+std::string gate_md(const StudySpec& spec, const StudyResult& r) {
+  std::ostringstream os;
+  os << "Gate: " << spec.gate.quantity << " in " << spec.gate.axis << " at T = " << spec.gate.revolutions
+     << " revolutions; an asymptotic fit whose 95% confidence interval lies inside [" << spec.gate.low << ", "
+     << spec.gate.high << "] passes.\n\n";
+  os << "| variant | fit | gate | expected | verdict |\n|---|---|---|---|---|\n";
+  for (const auto& g : r.gate)
+    os << "| " << (g.variant.empty() ? "—" : g.variant) << " | " << g.detail << " | " << (g.passed ? "pass" : "fail")
+       << " | " << g.expect << " | " << (g.as_expected ? "as expected" : "**UNEXPECTED**") << " |\n";
+  os << "\nOverall: " << (r.gate_ok() ? "every verdict as expected." : "**at least one verdict is unexpected.**")
+     << "\n";
+  return os.str();
+}
+
+nlohmann::json gate_json(const StudySpec& spec, const StudyResult& r) {
+  nlohmann::json j;
+  j["quantity"] = spec.gate.quantity;
+  j["axis"] = spec.gate.axis;
+  j["revolutions"] = spec.gate.revolutions;
+  j["low"] = spec.gate.low;
+  j["high"] = spec.gate.high;
+  j["ok"] = r.gate_ok();
+  j["verdicts"] = nlohmann::json::array();
+  for (const auto& g : r.gate)
+    j["verdicts"].push_back({{"variant", g.variant},
+                             {"expect", g.expect},
+                             {"passed", g.passed},
+                             {"as_expected", g.as_expected},
+                             {"order", num_or_null(g.fit.order)},
+                             {"ci_low", num_or_null(g.fit.ci_low)},
+                             {"ci_high", num_or_null(g.fit.ci_high)},
+                             {"status", std::string(to_string(g.fit.status))},
+                             {"detail", g.detail}});
+  return j;
+}
+
+}  // namespace
+
+std::vector<std::string> write_study_outputs(const std::filesystem::path& out, const StudySpec& spec,
+                                             const StudyResult& result, const Provenance& prov) {
+  std::string prov_lines;
+  for (const auto& [k, v] : result.table.provenance()) prov_lines += "# " + k + ": " + v + "\n";
+  std::vector<std::pair<std::string, std::string>> files;
+  files.emplace_back("errors.csv", format_errors_csv(result.table));
+  files.emplace_back("fits.csv", format_fits_csv(result.table));
+  files.emplace_back("cases.csv", cases_csv(result, prov_lines));
+  const std::string conv_md = format_markdown(result.table);
+  files.emplace_back("convergence.md", conv_md);
+  files.emplace_back("convergence.tex", format_latex(result.table));
+  files.emplace_back("convergence.json", format_json(result.table));
+  std::string report = "# " + spec.title + "\n\n";
+  if (!spec.description.empty()) report += spec.description + "\n\n";
+  report += "Reproduce: `kelvin study " + spec.file.string() + (spec.size == "smoke" ? " --size smoke" : "") +
+            " --out DIR` (this run: `" + prov.command_line + "`).\n\n";
+  if (spec.gate.enabled) {
+    report += "## Gate\n\n" + gate_md(spec, result) + "\n";
+    files.emplace_back("gate.md", gate_md(spec, result));
+    files.emplace_back("gate.json", gate_json(spec, result).dump(2) + "\n");
+  }
+  report += "## Cases\n\n" + cases_md(result) + "\n## Convergence\n\n" + conv_md;
+  files.emplace_back("report.md", report);
+  ensure_directory(out);
+  write_files_atomic(out, files);
+  std::vector<std::string> names;
+  for (const auto& [n, c] : files) names.push_back(n);
+  return names;
+}
+
+}  // namespace kelvin::study

@@ -1,0 +1,85 @@
+#pragma once
+// Running a study (issue 3 item 5): every case is independent. A case's record is stored as
+// <work>/<config hash>.json the moment it finishes (atomically), so an interrupted study
+// resumes, and cases can run in any order or in parallel (make -j, GNU parallel, job arrays).
+// A record is reused only when it was made by the same binary (its content hash): results of
+// another build are recomputed, never mixed in silently. Merging reads all records, builds the
+// one convergence table and the case table, evaluates the gate, and writes the report files.
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "solver/provenance.hpp"
+#include "solver/run.hpp"
+#include "studies/convergence.hpp"
+#include "studies/study_spec.hpp"
+
+namespace kelvin::study {
+
+// What a study keeps of one run: everything the fits and tables read, nothing more.
+struct CaseRecord {
+  std::string hash, binary, variant, label;
+  std::vector<std::pair<std::string, double>> axis_values;
+  nlohmann::json config, provenance;
+  double revolution_period = 0;
+  std::vector<CirculationRow> circulation;
+  std::vector<LoopRow> loops;
+  std::vector<std::pair<double, double>> energy_by_output;  // (t, max |dH|/available over [0, t])
+  double max_energy_error = 0;
+  double energy_drift_per_rev = 0;  // slope of the per-revolution envelope of |dH|/available
+  double momentum_drift = 0;        // max |P(t) - P(0)| / sqrt(2 mass kinetic(0))
+  long steps = 0;
+  double wall_seconds = 0, steps_per_second = 0, ns_per_particle_step = 0;
+  std::size_t n_particles = 0, n_tracers = 0;
+};
+
+nlohmann::json to_json(const CaseRecord& r);
+CaseRecord case_record_from_json(const nlohmann::json& j);  // throws on a malformed record
+
+// Content hash of the running executable (/proc/self/exe), 16 hex digits.
+const std::string& binary_hash();
+
+// Distil a run into a record.
+CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Provenance& prov);
+
+// The stored record of case c in `work`, if there is one from this binary.
+std::optional<CaseRecord> load_case_record(const std::filesystem::path& work, const CaseSpec& c);
+
+// Run case c unless a record exists; returns the record and whether it was computed.
+using CaseProgress = std::function<void(long step, long n_steps, double t)>;
+CaseRecord run_or_load_case(const CaseSpec& c, const std::filesystem::path& work,
+                            const Provenance& prov, bool* computed = nullptr,
+                            const CaseProgress& progress = {});
+
+struct GateVerdict {
+  std::string variant, expect;
+  bool passed = false;      // within(fit, low, high)
+  bool as_expected = false; // passed matches expect ("any" always)
+  Fit fit;
+  std::string detail;
+};
+
+struct StudyResult {
+  ConvergenceTable table;
+  std::vector<CaseRecord> records;  // in case order
+  std::vector<GateVerdict> gate;
+  bool gate_ok() const;
+};
+
+// Build the convergence table (and gate verdicts) from the records of every case; throws
+// StudyError naming the missing cases if any record is absent.
+StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& cases,
+                        const std::vector<CaseRecord>& records, const Provenance& prov);
+
+// Render and write every report file of the study into `out` (atomically, all or none):
+// errors.csv, fits.csv, cases.csv, convergence.{md,tex,json}, gate.{md,json} (with a gate),
+// and report.md.
+std::vector<std::string> write_study_outputs(const std::filesystem::path& out, const StudySpec& spec,
+                                             const StudyResult& result, const Provenance& prov);
+
+}  // namespace kelvin::study

@@ -1,0 +1,404 @@
+// Parsing and validation of study files; expansion into cases. See study_spec.hpp.
+#include "studies/study_spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "solver/config_io.hpp"
+#include "studies/convergence.hpp"
+
+namespace kelvin::study {
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
+// Reads one table, remembering which keys were used, so that unknown ones can be reported
+// with the closest valid key.
+class TableReader {
+ public:
+  TableReader(const toml::table& t, std::string where, std::string file)
+      : t_(t), where_(std::move(where)), file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw StudyError(file_ + ": " + dotted(key) + " " + what);
+  }
+  std::string dotted(const std::string& key) const { return where_.empty() ? key : where_ + "." + key; }
+
+  const toml::node* get(const std::string& key) {
+    used_.insert(key);
+    return t_.get(key);
+  }
+  std::string str(const std::string& key, const std::string& def, bool required = false) {
+    const toml::node* n = get(key);
+    if (!n) {
+      if (required) fail(key, "is required (a string)");
+      return def;
+    }
+    if (!n->is_string()) fail(key, "must be a string");
+    return std::string(n->as_string()->get());
+  }
+  double number(const std::string& key, double def) {
+    const toml::node* n = get(key);
+    if (!n) return def;
+    return as_number(*n, key);
+  }
+  double as_number(const toml::node& n, const std::string& key) const {
+    double v = NAN;
+    if (n.is_integer()) v = static_cast<double>(n.as_integer()->get());
+    else if (n.is_floating_point()) v = n.as_floating_point()->get();
+    else if (n.is_string()) {
+      try {
+        v = parse_pi_expression(n.as_string()->get());
+      } catch (const std::exception& e) {
+        fail(key, std::string("is not a number: ") + e.what());
+      }
+    } else fail(key, "must be a number");
+    if (!std::isfinite(v)) fail(key, "must be finite");
+    return v;
+  }
+  std::vector<std::string> strings(const std::string& key) {
+    std::vector<std::string> out;
+    const toml::node* n = get(key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "must be an array of strings such as [\"time.dt=0.005\"]");
+    for (const auto& e : *a) {
+      if (!e.is_string()) fail(key, "must be an array of strings such as [\"time.dt=0.005\"]");
+      out.emplace_back(e.as_string()->get());
+    }
+    return out;
+  }
+  std::vector<double> numbers(const std::string& key) {
+    std::vector<double> out;
+    const toml::node* n = get(key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "must be an array of numbers");
+    for (const auto& e : *a) out.push_back(as_number(e, key));
+    return out;
+  }
+  void check_unknown(const std::vector<std::string>& allowed) const {
+    for (const auto& [k, v] : t_) {
+      const std::string key(k.str());
+      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+      const std::string s = closest_name(key, allowed);
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw StudyError(file_ + ": unknown key " + dotted(key) +
+                       (s.empty() ? "" : " (did you mean '" + dotted(s) + "'?)") + "; allowed: " + list);
+    }
+  }
+
+ private:
+  const toml::table& t_;
+  std::string where_, file_;
+  std::set<std::string> used_;
+};
+
+const toml::table* sub_table(const toml::table& root, const std::string& key, const std::string& file,
+                             bool required) {
+  const toml::node* n = root.get(key);
+  if (!n) {
+    if (required) throw StudyError(file + ": the [" + key + "] table is required");
+    return nullptr;
+  }
+  if (!n->is_table()) throw StudyError(file + ": " + key + " must be a table [" + key + "]");
+  return n->as_table();
+}
+
+const toml::array* table_array(const toml::table& root, const std::string& key, const std::string& file) {
+  const toml::node* n = root.get(key);
+  if (!n) return nullptr;
+  const toml::array* a = n->as_array();
+  if (!a || !a->is_array_of_tables())
+    throw StudyError(file + ": " + key + " must be an array of tables [[" + key + "]]");
+  return a;
+}
+
+void validate_axis(const AxisSpec& ax, const std::string& where, const std::string& file) {
+  const std::string at = file + ": " + where;
+  if (ax.values.size() < 3)
+    throw StudyError(at + ".values has " + std::to_string(ax.values.size()) +
+                     " refinement levels; a convergence order needs at least 3");
+  for (double v : ax.values)
+    if (!(v > 0)) throw StudyError(at + ".values: " + fmt(v) + " is not > 0");
+  std::vector<double> sorted = ax.values;
+  std::sort(sorted.begin(), sorted.end());
+  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+    throw StudyError(at + ".values has a duplicate value; every refinement level must be distinct");
+  const bool inc = std::is_sorted(ax.values.begin(), ax.values.end());
+  const bool dec = std::is_sorted(ax.values.rbegin(), ax.values.rend());
+  if (!inc && !dec) throw StudyError(at + ".values is not monotone; list the levels coarse to fine or fine to coarse");
+  if (ax.name == "M" || ax.name == "N") {
+    for (double v : ax.values)
+      if (v != std::floor(v)) throw StudyError(at + ".values: " + fmt(v) + " is not a whole number");
+  }
+  if (ax.name == "M") {
+    const double top = sorted.back();
+    for (double v : ax.values) {
+      if (v < 3) throw StudyError(at + ".values: a loop needs M >= 3, got " + fmt(v));
+      if (std::fmod(top, v) != 0)
+        throw StudyError(at + ".values: M = " + fmt(v) + " does not divide the finest M = " + fmt(top) +
+                         " (all resolutions come from one ring, sub-sampled)");
+    }
+  }
+  if (ax.name == "N" && ax.grid_rule == "ppc") {
+    const int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(ax.ppc))));
+    if (side * side != ax.ppc) throw StudyError(at + ".ppc = " + std::to_string(ax.ppc) + " must be a square (4, 16, 64, ...)");
+    for (double v : ax.values)
+      if (static_cast<long>(v) % side != 0)
+        throw StudyError(at + ".values: N = " + fmt(v) + " is not a multiple of sqrt(ppc) = " + std::to_string(side));
+  }
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+const std::vector<QuantityInfo>& known_quantities() {
+  static const std::vector<QuantityInfo> q = {
+      {"circulation", {"M", "dt", "N"}, "|e_M| = |C_M(t) - C_M(0)| / |C_M(0)| of ring 0 (finest M on the dt and N axes)"},
+      {"energy", {"dt", "N"}, "max over [0, t] of |H - H(0)| / available energy"},
+  };
+  return q;
+}
+
+const AxisSpec* StudySpec::axis(const std::string& n) const {
+  for (const auto& a : axes)
+    if (a.name == n) return &a;
+  return nullptr;
+}
+
+StudySpec load_study(const std::filesystem::path& file, const std::string& size) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw StudyError(file.string() + ": no such study file (or not a regular file)");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw StudyError(file.string() + ": cannot be read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_study(ss.str(), file, size);
+}
+
+StudySpec parse_study(std::string_view text, const std::filesystem::path& file, const std::string& size) {
+  const std::string fname = file.string();
+  if (size != "report" && size != "smoke")
+    throw StudyError("--size must be \"report\" or \"smoke\", got \"" + size + "\"");
+  toml::table root;
+  try {
+    root = toml::parse(text, fname);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << fname << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: " << e.description();
+    throw StudyError(os.str());
+  }
+  StudySpec s;
+  s.file = file;
+  s.size = size;
+  TableReader top(root, "", fname);
+  top.check_unknown({"study", "axes", "variants", "fits", "gate", "smoke"});
+
+  {
+    TableReader r(*sub_table(root, "study", fname, true), "study", fname);
+    s.name = r.str("name", "", true);
+    s.title = r.str("title", s.name);
+    s.description = r.str("description", "");
+    const std::string c = r.str("case", "", true);
+    s.case_file = file.parent_path() / c;
+    s.set = r.strings("set");
+    r.check_unknown({"name", "title", "description", "case", "set"});
+    if (s.name.empty() || s.name.find_first_of("/\\ .") != std::string::npos)
+      r.fail("name", "must be a non-empty word without '/', '\\\\', '.' or spaces (it names the output folder)");
+  }
+
+  if (const toml::array* axes = table_array(root, "axes", fname)) {
+    std::size_t i = 0;
+    for (const auto& node : *axes) {
+      const std::string where = "axes[" + std::to_string(i++) + "]";
+      TableReader r(*node.as_table(), where, fname);
+      AxisSpec ax;
+      ax.name = r.str("name", "", true);
+      if (ax.name != "M" && ax.name != "dt" && ax.name != "N")
+        r.fail("name", "= \"" + ax.name + "\" is not a refinement axis; known: M, dt, N");
+      if (s.axis(ax.name)) r.fail("name", "= \"" + ax.name + "\" appears twice");
+      ax.values = r.numbers("values");
+      if (ax.name == "N") {
+        ax.grid_rule = r.str("grid", "ppc");
+        if (ax.grid_rule != "ppc" && ax.grid_rule != "fixed") r.fail("grid", "must be \"ppc\" or \"fixed\"");
+        ax.ppc = static_cast<int>(r.number("ppc", 16));
+        r.check_unknown({"name", "values", "grid", "ppc"});
+      } else {
+        r.check_unknown({"name", "values"});
+      }
+      validate_axis(ax, where, fname);
+      s.axes.push_back(ax);
+    }
+  }
+
+  if (const toml::array* vs = table_array(root, "variants", fname)) {
+    std::size_t i = 0;
+    std::set<std::string> names;
+    for (const auto& node : *vs) {
+      const std::string where = "variants[" + std::to_string(i++) + "]";
+      TableReader r(*node.as_table(), where, fname);
+      VariantSpec v;
+      v.name = r.str("name", "", true);
+      if (!names.insert(v.name).second) r.fail("name", "= \"" + v.name + "\" appears twice");
+      v.set = r.strings("set");
+      v.expect = r.str("expect", "pass");
+      if (v.expect != "pass" && v.expect != "fail" && v.expect != "any")
+        r.fail("expect", "must be \"pass\", \"fail\" or \"any\"");
+      r.check_unknown({"name", "set", "expect"});
+      s.variants.push_back(v);
+    }
+  }
+  if (s.variants.empty()) s.variants.push_back(VariantSpec{});
+
+  if (const toml::array* fs = table_array(root, "fits", fname)) {
+    std::size_t i = 0;
+    for (const auto& node : *fs) {
+      const std::string where = "fits[" + std::to_string(i++) + "]";
+      TableReader r(*node.as_table(), where, fname);
+      FitSpec f;
+      f.quantity = r.str("quantity", "", true);
+      f.axis = r.str("axis", "", true);
+      const auto& qs = known_quantities();
+      auto q = std::find_if(qs.begin(), qs.end(), [&](const QuantityInfo& x) { return x.name == f.quantity; });
+      if (q == qs.end()) {
+        std::vector<std::string> names;
+        for (const auto& x : qs) names.push_back(x.name);
+        const std::string sug = closest_name(f.quantity, names);
+        r.fail("quantity", "= \"" + f.quantity + "\" is not a known quantity" +
+                               (sug.empty() ? "" : " (did you mean '" + sug + "'?)") + "; known: " + join(names));
+      }
+      if (std::find(q->axes.begin(), q->axes.end(), f.axis) == q->axes.end())
+        r.fail("axis", "= \"" + f.axis + "\" does not apply to " + f.quantity + "; allowed: " + join(q->axes));
+      if (!s.axis(f.axis)) r.fail("axis", "= \"" + f.axis + "\" is not one of this study's [[axes]]");
+      if (const toml::node* o = r.get("order")) {
+        if (o->is_string() && o->as_string()->get() == "integrator") f.order_from_integrator = true;
+        else f.order = r.as_number(*o, "order");
+      }
+      f.tolerance = r.number("tolerance", f.tolerance);
+      f.window_tolerance = r.number("window_tolerance", f.window_tolerance);
+      f.floor = r.number("floor", f.floor);
+      if (!(f.tolerance > 0)) r.fail("tolerance", "must be > 0");
+      if (!(f.window_tolerance > 0)) r.fail("window_tolerance", "must be > 0");
+      if (!(f.floor >= 0)) r.fail("floor", "must be >= 0");
+      r.check_unknown({"quantity", "axis", "order", "tolerance", "window_tolerance", "floor"});
+      s.fits.push_back(f);
+    }
+  }
+
+  if (const toml::table* g = sub_table(root, "gate", fname, false)) {
+    TableReader r(*g, "gate", fname);
+    s.gate.enabled = true;
+    s.gate.quantity = r.str("quantity", s.gate.quantity);
+    s.gate.axis = r.str("axis", s.gate.axis);
+    s.gate.revolutions = r.number("revolutions", s.gate.revolutions);
+    s.gate.low = r.number("low", s.gate.low);
+    s.gate.high = r.number("high", s.gate.high);
+    r.check_unknown({"quantity", "axis", "revolutions", "low", "high"});
+    if (!(s.gate.low < s.gate.high)) r.fail("low", "must be below gate.high");
+    bool fitted = false;
+    for (const auto& f : s.fits) fitted = fitted || (f.quantity == s.gate.quantity && f.axis == s.gate.axis);
+    if (!fitted) r.fail("quantity", "= \"" + s.gate.quantity + "\" on axis " + s.gate.axis + " is not among the [[fits]]");
+  }
+
+  if (const toml::table* sm = sub_table(root, "smoke", fname, false)) {
+    TableReader r(*sm, "smoke", fname);
+    std::vector<std::string> allowed = {"set"};
+    for (auto& ax : s.axes) allowed.push_back(ax.name);
+    r.check_unknown(allowed);
+    if (size == "smoke") {
+      for (const auto& x : r.strings("set")) s.set.push_back(x);
+      for (auto& ax : s.axes)
+        if (r.get(ax.name)) {
+          ax.values = r.numbers(ax.name);
+          validate_axis(ax, "smoke." + ax.name, fname);
+        }
+    }
+  }
+
+  if (s.axes.empty()) throw StudyError(fname + ": a study needs at least one [[axes]] table (M, dt or N)");
+  if (s.fits.empty()) throw StudyError(fname + ": a study needs at least one [[fits]] table");
+  return s;
+}
+
+std::vector<CaseSpec> expand_cases(const StudySpec& spec) {
+  // Inter-case axes: their cartesian product, in file order, last axis fastest.
+  std::vector<const AxisSpec*> inter;
+  for (const auto& a : spec.axes)
+    if (!a.intra_case()) inter.push_back(&a);
+  std::vector<std::vector<std::pair<std::string, double>>> combos = {{}};
+  for (const AxisSpec* a : inter) {
+    std::vector<std::vector<std::pair<std::string, double>>> next;
+    for (const auto& c : combos)
+      for (double v : a->values) {
+        auto d = c;
+        d.emplace_back(a->name, v);
+        next.push_back(d);
+      }
+    combos = next;
+  }
+  std::vector<CaseSpec> cases;
+  for (const auto& var : spec.variants)
+    for (const auto& combo : combos) {
+      CaseSpec c;
+      c.index = cases.size();
+      c.variant = var.name;
+      c.axis_values = combo;
+      c.overrides = spec.set;
+      for (const auto& x : var.set) c.overrides.push_back(x);
+      if (const AxisSpec* m = spec.axis("M")) {
+        std::vector<double> v = m->values;
+        std::sort(v.begin(), v.end());
+        std::string list;
+        for (double x : v) list += (list.empty() ? "" : ",") + std::to_string(static_cast<long>(x));
+        c.overrides.push_back("rings[0].M=" + std::to_string(static_cast<long>(v.back())));
+        c.overrides.push_back("rings[0].sample_M=[" + list + "]");
+      }
+      std::string label = var.name;
+      for (const auto& [name, value] : combo) {
+        if (name == "dt") c.overrides.push_back("time.dt=" + fmt(value));
+        if (name == "N") {
+          const auto n = static_cast<long>(value);
+          c.overrides.push_back("particles.n=" + std::to_string(n));
+          const AxisSpec* ax = spec.axis("N");
+          if (ax->grid_rule == "ppc") {
+            const long side = std::lround(std::sqrt(static_cast<double>(ax->ppc)));
+            c.overrides.push_back("hpm.grid=" + std::to_string(n / side));
+          }
+        }
+        label += (label.empty() ? "" : " ") + name + "=" + fmt(value);
+      }
+      c.label = label.empty() ? spec.name : label;
+      try {
+        c.config = load_config(spec.case_file, c.overrides);
+      } catch (const std::exception& e) {
+        throw StudyError(spec.file.string() + ": case " + std::to_string(c.index) + " (" + c.label +
+                         "): " + e.what());
+      }
+      if (spec.axis("M") && c.config.rings.empty())
+        throw StudyError(spec.file.string() + ": the M axis needs a ring in the base case " + spec.case_file.string());
+      c.hash = config_hash(c.config);
+      cases.push_back(std::move(c));
+    }
+  return cases;
+}
+
+}  // namespace kelvin::study

@@ -1,0 +1,109 @@
+#pragma once
+// Study specification files (issue 3 item 1): a study is a recipe over cases. A study file is
+// TOML in the same spirit as case files:
+//
+//   [study]            name, title, description, case (base case file, relative to this file),
+//                      set (overrides for every case, as `kelvin run --set`)
+//   [[axes]]           name = "M" | "dt" | "N", values = [...] (>= 3 levels, strictly monotone,
+//                      no duplicates); for N: grid = "ppc" (fixed particles per cell, with ppc)
+//                      or "fixed" (fixed grid). M refines the loop inside one simulation (ring 0
+//                      sub-sampled); dt and N each make one case per value.
+//   [[variants]]       name, set (overrides), expect = "pass" | "fail" | "any" (gate verdict)
+//   [[fits]]           quantity, axis, order (a number, or "integrator" for the order of the
+//                      case's integrator), tolerance, window_tolerance, floor
+//   [gate]             quantity, axis, revolutions, low, high: the two-sided order gate
+//   [smoke]            set (extra overrides) and replacement axis values, e.g. M = [...],
+//                      for the smoke size that runs in the test suite
+//
+// Cases are the variants times the product of the inter-case axes (dt, N). Every key is
+// validated; errors name the file, the key and what is allowed.
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "solver/config.hpp"
+
+namespace kelvin::study {
+
+class StudyError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct AxisSpec {
+  std::string name;            // "M", "dt", "N"
+  std::vector<double> values;  // as given (monotone)
+  std::string grid_rule;       // N only: "ppc" or "fixed"
+  int ppc = 16;                // N with grid = "ppc": particles per grid cell (a square)
+  bool intra_case() const { return name == "M"; }
+};
+
+struct VariantSpec {
+  std::string name;
+  std::vector<std::string> set;
+  std::string expect = "pass";  // gate expectation: "pass", "fail", "any"
+};
+
+struct FitSpec {
+  std::string quantity;
+  std::string axis;
+  double order = NAN;            // expected order; NaN with order_from_integrator
+  bool order_from_integrator = false;
+  double tolerance = 0.2;        // expected +- tolerance is "as expected"
+  double window_tolerance = 0.2; // asymptotic window (convergence.hpp)
+  double floor = 1e-13;          // round-off floor of |error|
+};
+
+struct GateSpec {
+  bool enabled = false;
+  std::string quantity = "circulation", axis = "M";
+  double revolutions = 3;
+  double low = 1.8, high = 2.2;
+};
+
+struct StudySpec {
+  std::filesystem::path file;
+  std::string size = "report";  // "report" or "smoke"
+  std::string name, title, description;
+  std::filesystem::path case_file;
+  std::vector<std::string> set;
+  std::vector<AxisSpec> axes;
+  std::vector<VariantSpec> variants;  // at least one (a nameless default)
+  std::vector<FitSpec> fits;
+  GateSpec gate;
+
+  const AxisSpec* axis(const std::string& name) const;
+};
+
+// The quantities a study can fit, with the axes each makes sense on.
+struct QuantityInfo {
+  std::string name;
+  std::vector<std::string> axes;
+  std::string meaning;
+};
+const std::vector<QuantityInfo>& known_quantities();
+
+// Parse and validate. `size` is "report" or "smoke" (applies the [smoke] table).
+StudySpec load_study(const std::filesystem::path& file, const std::string& size = "report");
+StudySpec parse_study(std::string_view text, const std::filesystem::path& file,
+                      const std::string& size = "report");
+
+struct CaseSpec {
+  std::size_t index = 0;
+  std::string variant;
+  std::vector<std::pair<std::string, double>> axis_values;  // inter-case axes only
+  std::vector<std::string> overrides;                       // all --set lines applied
+  RunConfig config;
+  std::string hash;   // config_hash(config)
+  std::string label;  // "strang dt=0.01"
+};
+
+// Every case of the study, in a fixed order (variants outer, axes in file order). Each case's
+// configuration is loaded and validated here, so a bad override fails before anything runs.
+std::vector<CaseSpec> expand_cases(const StudySpec& spec);
+
+}  // namespace kelvin::study

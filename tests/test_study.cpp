@@ -1,0 +1,194 @@
+// The study framework (issue 3): study files are validated with messages that name the problem
+// (and the CLI then exits 2 writing nothing); cases expand in a fixed order with distinct hashes;
+// records are stored as cases finish and reused on a rerun, recomputed when unreadable; merging
+// refuses missing cases; and the CLI's --list / --case / --merge path gives the same tables as
+// one plain run.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "cli_support.hpp"
+#include "solver/provenance.hpp"
+#include "studies/study_runner.hpp"
+#include "studies/study_spec.hpp"
+
+using namespace kelvin::study;
+using kelvin::testing::read_file;
+using kelvin::testing::shell_quote;
+namespace fs = std::filesystem;
+
+namespace {
+
+class Study : public kelvin::testing::KelvinCliTest {
+ protected:
+  // A base case that runs in milliseconds: 16^2 particles, 8^2 grid, one ring.
+  fs::path tiny_case() {
+    return case_file("tiny", "[particles]\nn = 16\n[hpm]\ngrid = 8\n[[rings]]\nM = 64\n"
+                             "[time]\ndt = 0.01\n[output]\ntimes = [0.04, 0.08]\n");
+  }
+  fs::path study(const std::string& body) {
+    tiny_case();
+    return file("s.toml", "[study]\nname = \"tiny\"\ncase = \"tiny.toml\"\n" + body);
+  }
+};
+
+const std::string k_good =
+    "[[axes]]\nname = \"M\"\nvalues = [8, 16, 32, 64]\n"
+    "[[axes]]\nname = \"dt\"\nvalues = [0.04, 0.02, 0.01]\n"
+    "[[variants]]\nname = \"strang\"\nset = [\"time.integrator=strang\"]\n"
+    "[[variants]]\nname = \"verlet\"\nset = [\"time.integrator=verlet\"]\n"
+    "[[fits]]\nquantity = \"circulation\"\naxis = \"M\"\norder = 2\n"
+    "[[fits]]\nquantity = \"energy\"\naxis = \"dt\"\norder = \"integrator\"\n";
+
+void expect_study_error(const fs::path& f, const std::vector<std::string>& fragments) {
+  try {
+    load_study(f);
+    ADD_FAILURE() << "no error for " << read_file(f);
+  } catch (const StudyError& e) {
+    for (const auto& frag : fragments)
+      EXPECT_NE(std::string(e.what()).find(frag), std::string::npos) << "message: " << e.what() << "\nwanted: " << frag;
+  }
+}
+
+}  // namespace
+
+TEST_F(Study, BadStudyFilesNameTheProblem) {
+  const std::string fit = "[[fits]]\nquantity = \"circulation\"\naxis = \"M\"\n";
+  struct Bad { std::string body; std::vector<std::string> fragments; };
+  const Bad bad[] = {
+      {"[[axes]]\nname = \"K\"\nvalues = [1, 2, 3]\n" + fit, {"axes[0].name", "not a refinement axis", "M, dt, N"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n[[fits]]\nquantity = \"circulaton\"\naxis = \"M\"\n",
+       {"fits[0].quantity", "did you mean 'circulation'"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [16, 32]\n" + fit, {"axes[0].values", "2 refinement levels", "at least 3"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [16, 64, 32]\n" + fit, {"not monotone"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [16, 32, 32, 64]\n" + fit, {"duplicate"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [12, 16, 32]\n" + fit, {"M = 12 does not divide"}},
+      {"[[axes]]\nname = \"dt\"\nvalues = [0.04, 0.02, -0.01]\n" + fit, {"not > 0"}},
+      {"[[axes]]\nname = \"dt\"\nvalues = [0.04, 0.02, 0.01]\n" + fit, {"fits[0].axis", "not one of this study's"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n[[fits]]\nquantity = \"energy\"\naxis = \"M\"\n",
+       {"does not apply to energy"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n" + fit + "[gate]\nquantity = \"energy\"\n", {"not among the [[fits]]"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\nvalue = 3\n" + fit, {"unknown key axes[0].value", "did you mean 'axes[0].values'"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n", {"at least one [[fits]]"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n" + fit + "[[variants]]\nname = \"a\"\nexpect = \"maybe\"\n",
+       {"variants[0].expect"}},
+      {"[[axes\n", {"TOML syntax error"}},
+  };
+  for (const auto& b : bad) expect_study_error(study(b.body), b.fragments);
+  expect_study_error(dir_ / "missing.toml", {"no such study file"});
+}
+
+TEST_F(Study, BadOverrideInAVariantFailsBeforeAnythingRuns) {
+  const fs::path s = study("[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n[[fits]]\nquantity = \"circulation\"\naxis = \"M\"\n"
+                           "[[variants]]\nname = \"bad\"\nset = [\"time.dt=-1\"]\n");
+  const StudySpec spec = load_study(s);
+  try {
+    expand_cases(spec);
+    ADD_FAILURE() << "expected an error";
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("time.dt = -1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("case 0 (bad)"), std::string::npos) << e.what();
+  }
+  const fs::path out = dir_ / "out";
+  const auto r = kelvin("study " + shell_quote(s.string()) + " --out " + shell_quote(out.string()));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "a bad study must write nothing";
+}
+
+TEST_F(Study, CasesExpandInOrderWithDistinctHashes) {
+  const StudySpec spec = load_study(study(k_good));
+  const auto cases = expand_cases(spec);
+  ASSERT_EQ(cases.size(), 6u);  // 2 variants x 3 dt; M is inside each case
+  EXPECT_EQ(cases[0].label, "strang dt=0.04");
+  EXPECT_EQ(cases[5].label, "verlet dt=0.01");
+  std::set<std::string> hashes;
+  for (const auto& c : cases) {
+    hashes.insert(c.hash);
+    ASSERT_EQ(c.config.rings.size(), 1u);
+    EXPECT_EQ(c.config.rings[0].M, 64u);
+    EXPECT_EQ(c.config.rings[0].sample_M, (std::vector<std::size_t>{8, 16, 32, 64}));
+  }
+  EXPECT_EQ(hashes.size(), cases.size());
+  EXPECT_EQ(cases[4].config.integrator, "verlet");
+  EXPECT_DOUBLE_EQ(cases[4].config.dt, 0.02);
+}
+
+TEST_F(Study, RecordsAreStoredReusedAndMergedFits) {
+  const StudySpec spec = load_study(study(k_good));
+  const auto cases = expand_cases(spec);
+  const fs::path work = dir_ / "work";
+  const kelvin::Provenance prov = kelvin::collect_provenance({"test"});
+  std::vector<CaseRecord> recs;
+  for (const auto& c : cases) {
+    bool computed = false;
+    recs.push_back(run_or_load_case(c, work, prov, &computed));
+    EXPECT_TRUE(computed);
+    EXPECT_TRUE(fs::exists(work / (c.hash + ".json")));
+  }
+  bool computed = true;
+  const CaseRecord again = run_or_load_case(cases[2], work, prov, &computed);
+  EXPECT_FALSE(computed) << "a finished case must be reused";
+  EXPECT_EQ(again.circulation.size(), recs[2].circulation.size());
+  for (std::size_t i = 0; i < again.circulation.size(); ++i)
+    EXPECT_EQ(again.circulation[i].rel_error, recs[2].circulation[i].rel_error);  // bit for bit through JSON
+  // A damaged record is recomputed, not trusted.
+  kelvin::testing::write_text(work / (cases[3].hash + ".json"), "{ not json");
+  run_or_load_case(cases[3], work, prov, &computed);
+  EXPECT_TRUE(computed);
+
+  const StudyResult res = merge_study(spec, cases, recs, prov);
+  // circulation in M: one series per case and output time; energy in dt: per variant and time.
+  EXPECT_EQ(res.table.series().size(), 6u * 2 + 2u * 2);
+  const auto an = res.table.analyze();
+  bool saw_energy = false;
+  for (const auto& a : an)
+    if (a.series.quantity == "energy") {
+      saw_energy = true;
+      EXPECT_EQ(a.series.points.size(), 3u);
+      EXPECT_EQ(a.series.p_expected, 2.0);  // from the integrator registry
+    }
+  EXPECT_TRUE(saw_energy);
+  // Missing records are named.
+  std::vector<CaseRecord> some(recs.begin(), recs.begin() + 4);
+  try {
+    merge_study(spec, cases, some, prov);
+    ADD_FAILURE() << "merge must refuse missing cases";
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("4 (verlet dt=0.02), 5 (verlet dt=0.01)"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(Study, CliCaseByCaseEqualsOneRun) {
+  const fs::path s = study(k_good);
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  const std::string spec = shell_quote(s.string());
+  auto r = kelvin("study " + spec + " --count");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "6\n");
+  for (int i = 0; i < 6; ++i) {
+    r = kelvin("study " + spec + " --out " + shell_quote(a.string()) + " --case " + std::to_string(i) + " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  r = kelvin("study " + spec + " --out " + shell_quote(a.string()) + " --list");
+  EXPECT_EQ(r.out.find("to run"), std::string::npos) << r.out;
+  r = kelvin("study " + spec + " --out " + shell_quote(a.string()) + " --merge -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = kelvin("study " + spec + " --out " + shell_quote(b.string()) + " -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"errors.csv", "fits.csv", "convergence.md", "convergence.tex", "convergence.json", "cases.csv",
+                        "report.md"})
+    ASSERT_TRUE(fs::exists(a / f) && fs::exists(b / f)) << f;
+  // The tables agree apart from their provenance lines (command, date).
+  auto strip = [](std::string t) {
+    std::string out;
+    std::istringstream in(t);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("#", 0) != 0) out += line + "\n";
+    return out;
+  };
+  EXPECT_EQ(strip(read_file(a / "errors.csv")), strip(read_file(b / "errors.csv")));
+  EXPECT_EQ(strip(read_file(a / "fits.csv")), strip(read_file(b / "fits.csv")));
+  r = kelvin("study " + spec + " --out " + shell_quote(a.string()) + " --case 6");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("out of range"), std::string::npos) << r.err;
+}
