@@ -4,7 +4,11 @@ JOBS  ?= $(shell nproc)
 OUT   ?= out
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test reference clean
+.PHONY: all deps configure build test gate reference study clean
+
+# The studies of reports/ (issue 3): `make study` runs them all at report size, `make study-NAME`
+# one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
+STUDIES := circulation energy schemes controls
 
 all: build
 
@@ -24,10 +28,20 @@ build: configure
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
+# Only the CI gate: second-order circulation at smoke size and every negative control caught.
+gate: build
+	ctest --test-dir $(BUILD) --output-on-failure -L gate
+
 # The reference case of METHOD 6 to T = 15 revolutions: diagnostics.csv, circulation.csv,
 # loops.csv and summary.json in $(OUT)/two_vortex/.
 reference: build
 	$(BUILD)/kelvin run studies/two_vortex.toml --out $(OUT)/two_vortex
+
+study: $(addprefix study-,$(STUDIES))
+
+study-%: build
+	$(MAKE) --no-print-directory -f studies/study.mk SPEC=studies/$*.toml OUT=reports/$* \
+	  WORK=$(BUILD)/study-cases/$* KELVIN=$(BUILD)/kelvin
 
 clean:
 	rm -rf $(BUILD)

@@ -8,6 +8,7 @@ add_library(kelvin_solver
   integrators.cpp
   loops.cpp
   diagnostics.cpp
+  pv.cpp
   initial.cpp
   run.cpp
   config_io.cpp

@@ -13,7 +13,8 @@
 //                                                         the state given to the constructor
 // Accuracy: for a smooth field f sampled by a smooth particle distribution, the spread is the
 // B-spline convolution, f_ij = f(x_ij) + (dx^2/6) Lap f + O(dx^4) (second moment of B is 1/3 per
-// dimension), so u_ij, zeta_ij and q_ij carry an O(dx^2) smoothing error; the spectral curl adds
+// dimension), so u_ij, zeta_ij and q_ij carry an O(dx^2) smoothing error (the interpolation to
+// q_k adds another (dx^2/6) Lap q, for the same reason); the spectral curl adds
 // only the (spectrally small) aliasing error of the grid. For a single Fourier mode k on a
 // lattice with p particles per cell side (p integer) the spread factor is sinc^4(k dx / 2) per
 // dimension up to aliases of relative size A = 4 sin^4(k dx / 2) / (pi p)^4 in two dimensions,
@@ -56,9 +57,10 @@
 // with y + jL inside the box are visited in increasing y while an active-edge list holds the
 // edges with ylo <= y < yhi (the half-open rule of the crossing-number test); the winding number
 // of the image (x + iL, y + jL) is the sum of the signs of the active edges whose crossing with
-// the horizontal line lies to its right. Cost per loop: O(M log M) for the edge sort plus
-// O(N_box (1 + a n_i)) for the N_box point images in the bounding box, a the number of active
-// edges (2 for a convex loop) and n_i the number of image columns; no O(N M) term.
+// the horizontal line lies to its right. Cost per loop: O(M log M) for the edge sort, O(N) to
+// clear and read the winding array, O(M) per image row for the active list, and
+// O(N_box a n_i) for the N_box point images in the bounding box, a the number of active edges
+// (2 for a convex loop) and n_i (<= bounding-box width / L + 3) the image columns; no O(N M).
 //
 // Cost per sample: O(N) spread and gather, O(n^2 log n) for three FFTs, O(N) sort of the
 // particles by y, and the loops' inside tests as above (measured: about 1.0 ms for the fields

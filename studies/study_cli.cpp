@@ -98,11 +98,14 @@ int run_study_command(const StudyCommand& cmd) {
           progress.update(d, n, t, t_end);
         }));
         progress.finish();
-        if (!cmd.quiet)
-          std::fprintf(stderr, "kelvin study %s: case %zu of %zu (%s) %s\n", spec.name.c_str(), c.index + 1,
-                       cases.size(), c.label.c_str(),
-                       computed ? ("done in " + std::to_string(records.back().wall_seconds) + " s").c_str()
-                                : "reused");
+        if (!cmd.quiet) {
+          if (computed)
+            std::fprintf(stderr, "kelvin study %s: case %zu of %zu (%s) done in %.2f s\n", spec.name.c_str(),
+                         c.index + 1, cases.size(), c.label.c_str(), records.back().wall_seconds);
+          else
+            std::fprintf(stderr, "kelvin study %s: case %zu of %zu (%s) reused\n", spec.name.c_str(), c.index + 1,
+                         cases.size(), c.label.c_str());
+        }
       } catch (const std::exception& e) {
         progress.finish();
         error("case " + std::to_string(c.index) + " (" + c.label + ") failed: " + e.what());

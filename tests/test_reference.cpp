@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -494,8 +495,14 @@ TEST(Reference, CommandLine) {
       {"--alpha-dx", "-1"},  {"--nu", "-1"},         {"--hyper-order", "0"},
       {"--revolutions", "1,0.5"}, {"--revolutions", "0.000123"}, {"--revolutions", "x"},
       {"--config", (base.path / "missing.toml").string()}, {"--bogus"}};
-  for (auto c : cases) {
-    std::vector<std::string> a = {"--out", bad, "--n", "16", "--m", "8", "--revolutions", "0.01", "--quiet"};
+  for (const auto& c : cases) {
+    // Defaults for the options the case does not set (each option given once).
+    std::vector<std::string> a = {"--out", bad, "--quiet"};
+    for (const std::string opt : {"--n", "--m", "--revolutions"})
+      if (std::find(c.begin(), c.end(), opt) == c.end()) {
+        a.push_back(opt);
+        a.push_back(opt == "--n" ? "16" : opt == "--m" ? "8" : "0.01");
+      }
     a.insert(a.end(), c.begin(), c.end());
     EXPECT_EQ(run_cli(a), 2) << c[0] << " " << (c.size() > 1 ? c[1] : "");
     EXPECT_FALSE(fs::exists(bad)) << c[0];
