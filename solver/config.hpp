@@ -73,6 +73,9 @@ struct RunConfig {
   double dt = 0.01;                 // [time]
   std::vector<double> output_times; // [time], increasing, each a whole number of steps
   int diagnostics_every = 1;        // steps between rows of diagnostics.csv
+  bool pv = true;                   // PV diagnostics at t = 0 and the output times
+  int pv_grid = 0;                  // their grid, nodes per side; 0: hpm.grid
+  int pv_grid_resolved() const { return pv_grid > 0 ? pv_grid : hpm.grid; }
   Controls controls;
   std::string name = "case";        // label for tables
 };

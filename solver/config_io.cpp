@@ -439,6 +439,15 @@ const std::vector<Key>& schema() {
        "Steps between rows of diagnostics.csv (t = 0 and the last step are always written).",
        [](RunConfig& c, const Value& v) { c.diagnostics_every = static_cast<int>(v.integer); },
        [](const RunConfig& c) -> nlohmann::json { return c.diagnostics_every; }},
+      {"output", "pv", Type::boolean, "true", "-", any(), {},
+       "Potential-vorticity diagnostics at t = 0 and every output time (pv.csv, pv_loops.csv): PV drift, "
+       "enstrophies, the Stokes check and the particles inside each loop.",
+       [](RunConfig& c, const Value& v) { c.pv = v.boolean; },
+       [](const RunConfig& c) -> nlohmann::json { return c.pv; }},
+      {"output", "pv_grid", Type::integer, "0", "nodes per side", in(0, 8192), {},
+       "Grid of the PV diagnostics: 0 (the HPM grid, hpm.grid, also for SPH runs) or at least 4. Periodic domains only.",
+       [](RunConfig& c, const Value& v) { c.pv_grid = static_cast<int>(v.integer); },
+       [](const RunConfig& c) -> nlohmann::json { return c.pv_grid; }},
 
       {"controls", "grid_gradient_force", Type::boolean, "false", "-", any(), {}, control_doc_1,
        [](RunConfig& c, const Value& v) { c.controls.grid_gradient_force = v.boolean; },
@@ -884,6 +893,9 @@ void resolve(Walk& w, const Reader& rd) {
                   ", as the periodic minimum-image sum requires: lower sph.h_factor or raise particles.n");
     }
   }
+  if (c.pv_grid > 0 && c.pv_grid < 4)
+    fail_at("output.pv_grid", "output.pv_grid = " + std::to_string(c.pv_grid) +
+                                  " is out of range: 0 (the HPM grid) or at least 4 nodes per side");
   if (c.controls.grid_gradient_force && c.method != MethodKind::hpm)
     fail_at("controls.grid_gradient_force",
             "controls.grid_gradient_force = true requires method.name = \"hpm\" (it breaks the HPM force); got \"" +
@@ -1127,8 +1139,17 @@ RunConfig parse_config(std::string_view toml_text, std::string_view source_name,
     throw ConfigError(src + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
                       ": TOML syntax error: " + std::string(e.description()));
   }
+  int output_overrides = 0;
   for (const auto& ov : overrides) {
     try {
+      // output.revolutions and output.times exclude each other: overriding one replaces
+      // whichever of the two the file gave; giving both as overrides is still an error.
+      std::string key = ov.substr(0, ov.find('='));
+      key.erase(0, key.find_first_not_of(" \t"));
+      key.erase(key.find_last_not_of(" \t") + 1);
+      for (const auto& [mine, other] : {std::pair{"output.revolutions", "times"}, std::pair{"output.times", "revolutions"}})
+        if (key == mine && ++output_overrides == 1)
+          if (toml::table* out = root["output"].as_table()) out->erase(other);
       apply_override(root, ov);
     } catch (const ConfigError& e) {
       throw ConfigError(src + ": " + e.what());

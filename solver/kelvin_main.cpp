@@ -84,7 +84,8 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
   }
   if (!quiet) {
     std::cout << kelvin::format_summary_table(rec) << "\nwrote " << (fs::path(out_dir) / "").string()
-              << "{diagnostics.csv, circulation.csv, loops.csv, summary.json}\n";
+              << "{diagnostics.csv, circulation.csv, loops.csv, summary.json"
+              << (rec.pv.empty() ? "" : ", pv.csv, pv_loops.csv") << "}\n";
   }
   return exit_ok;
 }

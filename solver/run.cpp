@@ -2,6 +2,7 @@
 #include "solver/run.hpp"
 
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -84,6 +85,11 @@ RunRecord run_case(const RunConfig& cfg, const ProgressFn& progress) {
   diag_row(0.0);
   std::vector<std::vector<double>> C0;
   sample_loops(cfg, tr, 0.0, rec.resolution_length, nullptr, rec, &C0);
+  std::optional<PvDiagnostics> pv;
+  if (cfg.pv && ph.periodic) {  // the PV grid is periodic (spectral curl); none in free space
+    pv.emplace(ph, cfg.pv_grid_resolved(), p, tr);
+    rec.pv.push_back(pv->sample(0.0, p, tr));
+  }
 
   const auto start = std::chrono::steady_clock::now();
   std::size_t next_out = 0;
@@ -94,6 +100,7 @@ RunRecord run_case(const RunConfig& cfg, const ProgressFn& progress) {
     if (step % cfg.diagnostics_every == 0 || is_out) diag_row(t);
     if (is_out) {
       sample_loops(cfg, tr, t, rec.resolution_length, &C0, rec, nullptr);
+      if (pv) rec.pv.push_back(pv->sample(t, p, tr));
       ++next_out;
     }
     if (progress) progress(step, n_steps, t);

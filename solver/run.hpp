@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "solver/config.hpp"
+#include "solver/pv.hpp"
 
 namespace kelvin {
 
@@ -42,6 +43,7 @@ struct RunRecord {
   std::vector<DiagRow> diagnostics;        // every diagnostics_every steps, plus t = 0 and the end
   std::vector<CirculationRow> circulation; // t = 0 and every output time
   std::vector<LoopRow> loops;              // t = 0 and every output time
+  std::vector<PvSample> pv;                // t = 0 and every output time (when cfg.pv)
   double available_energy = 0;             // H(0) - c0 (sum m)^2 / (2 L^2)
   double max_energy_rel_error = 0;         // max over sampled times of |H(t) - H(0)| / available
   double resolution_length = 0;

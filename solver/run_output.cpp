@@ -149,6 +149,24 @@ nlohmann::json summary_json(const RunRecord& rec, const Provenance& prov) {
       {"steps_per_second", rec.steps_per_second},
       {"resolution_length", rec.resolution_length},
   };
+  if (!rec.pv.empty()) {
+    auto pv = nlohmann::json::array();
+    for (const auto& p : rec.pv) {
+      auto loops = nlohmann::json::array();
+      for (const auto& l : p.loops)
+        loops.push_back({{"ring", l.ring}, {"M", l.M}, {"stokes_particles", l.stokes_particles},
+                         {"stokes_grid", l.stokes_grid}, {"stokes_grid_split", l.stokes_grid_split},
+                         {"inside", l.inside}, {"inside_change", l.inside_change}});
+      pv.push_back({{"t", p.t}, {"revolutions", p.revolutions}, {"q_scale", p.q_scale},
+                    {"drift_rms", p.drift_rms}, {"drift_max", p.drift_max},
+                    {"q2_particles_rel", p.q2_particles_rel}, {"q2_grid_rel", p.q2_grid_rel},
+                    {"q3_particles_rel", p.q3_particles_rel}, {"q3_grid_rel", p.q3_grid_rel},
+                    {"qa2_particles_rel", p.qa2_particles_rel}, {"qa2_grid_rel", p.qa2_grid_rel},
+                    {"loops", std::move(loops)}});
+    }
+    j["pv"] = std::move(pv);
+    j["pv_grid"] = rec.config.pv_grid_resolved();
+  }
   return j;
 }
 
@@ -157,6 +175,16 @@ RunOutputs render_run_outputs(const RunRecord& rec, const Provenance& prov) {
   o.diagnostics_csv = render_diagnostics(rec, prov);
   o.circulation_csv = render_circulation(rec, prov);
   o.loops_csv = render_loops(rec, prov);
+  if (!rec.pv.empty()) {
+    o.pv_csv = csv_preamble(rec, prov, "pv: PV drift (relative to the PV anomaly scale), generalised enstrophies "
+                                       "(Q - Q(0)) / Q(0): fixed q_k(0), particles q_k(t), grid; see solver/pv.hpp");
+    o.pv_csv += pv_csv_header() + "\n";
+    for (const auto& p : rec.pv) o.pv_csv += pv_csv_row(p);
+    o.pv_loops_csv = csv_preamble(rec, prov, "pv_loops: Stokes check per loop, relative mismatches against C_M; "
+                                             "particles inside each loop; see solver/pv.hpp");
+    o.pv_loops_csv += pv_loops_csv_header() + "\n";
+    for (const auto& p : rec.pv) o.pv_loops_csv += pv_loops_csv_rows(p);
+  }
   // NaN and infinities become null (JSON has no such numbers); error_handler replace guards
   // against invalid UTF-8 in strings such as the command line.
   o.summary_json = summary_json(rec, prov).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
@@ -167,10 +195,15 @@ void write_run_outputs(const std::filesystem::path& dir, const RunRecord& rec, c
   RunOutputs o = render_run_outputs(rec, prov);
   const bool created = ensure_directory(dir);
   try {
-    write_files_atomic(dir, {{"diagnostics.csv", std::move(o.diagnostics_csv)},
-                             {"circulation.csv", std::move(o.circulation_csv)},
-                             {"loops.csv", std::move(o.loops_csv)},
-                             {"summary.json", std::move(o.summary_json)}});
+    std::vector<std::pair<std::string, std::string>> files = {{"diagnostics.csv", std::move(o.diagnostics_csv)},
+                                                               {"circulation.csv", std::move(o.circulation_csv)},
+                                                               {"loops.csv", std::move(o.loops_csv)},
+                                                               {"summary.json", std::move(o.summary_json)}};
+    if (!o.pv_csv.empty()) {
+      files.emplace_back("pv.csv", std::move(o.pv_csv));
+      files.emplace_back("pv_loops.csv", std::move(o.pv_loops_csv));
+    }
+    write_files_atomic(dir, files);
   } catch (...) {
     std::error_code ec;
     if (created) std::filesystem::remove(dir, ec);  // only if still empty

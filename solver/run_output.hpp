@@ -26,6 +26,7 @@ inline constexpr const char* loops_header = "t,revolutions,ring,M,length,area,ma
 
 struct RunOutputs {
   std::string diagnostics_csv, circulation_csv, loops_csv, summary_json;
+  std::string pv_csv, pv_loops_csv;  // empty when the run has no PV diagnostics
 };
 
 // Render all four files (no I/O).

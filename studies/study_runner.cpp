@@ -110,6 +110,10 @@ CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Prove
       y.push_back(e);
     }
     r.energy_drift_per_rev = slope(x, y);
+    // How much of the largest error the linear trend accounts for over the whole run.
+    r.energy_drift_share = x.size() >= 2 && r.max_energy_error > 0
+                               ? r.energy_drift_per_rev * (x.back() - x.front() + 1) / r.max_energy_error
+                               : NAN;
     const auto& d0 = rec.diagnostics.front();
     const double scale = std::sqrt(2 * d0.mass * d0.kinetic);
     double worst = 0;
@@ -152,6 +156,7 @@ nlohmann::json to_json(const CaseRecord& r) {
   for (const auto& [t, e] : r.energy_by_output) j["energy_by_output"].push_back({t, e});
   j["max_energy_error"] = num_or_null(r.max_energy_error);
   j["energy_drift_per_rev"] = num_or_null(r.energy_drift_per_rev);
+  j["energy_drift_share"] = num_or_null(r.energy_drift_share);
   j["momentum_drift"] = num_or_null(r.momentum_drift);
   j["steps"] = r.steps;
   j["wall_seconds"] = r.wall_seconds;
@@ -182,6 +187,7 @@ CaseRecord case_record_from_json(const nlohmann::json& j) {
   for (const auto& e : j.at("energy_by_output")) r.energy_by_output.emplace_back(e.at(0).get<double>(), num_from(e.at(1)));
   r.max_energy_error = num_from(j.at("max_energy_error"));
   r.energy_drift_per_rev = num_from(j.at("energy_drift_per_rev"));
+  r.energy_drift_share = num_from(j.at("energy_drift_share"));
   r.momentum_drift = num_from(j.at("momentum_drift"));
   r.steps = j.at("steps").get<long>();
   r.wall_seconds = j.at("wall_seconds").get<double>();
@@ -413,14 +419,15 @@ namespace {
 std::string cases_csv(const StudyResult& r, const std::string& prov_lines) {
   std::string out = prov_lines;
   out += "index,label,hash,steps,wall_seconds,steps_per_second,ns_per_particle_step,n_particles,n_tracers,"
-         "max_energy_error,energy_drift_per_rev,momentum_drift\n";
+         "max_energy_error,energy_drift_per_rev,energy_drift_share,momentum_drift\n";
   for (std::size_t i = 0; i < r.records.size(); ++i) {
     const auto& c = r.records[i];
     out += std::to_string(i) + "," + c.label + "," + c.hash + "," + std::to_string(c.steps) + "," +
            num("%.6g", c.wall_seconds) + "," + num("%.6g", c.steps_per_second) + "," +
            num("%.6g", c.ns_per_particle_step) + "," + std::to_string(c.n_particles) + "," +
            std::to_string(c.n_tracers) + "," + num("%.17g", c.max_energy_error) + "," +
-           num("%.17g", c.energy_drift_per_rev) + "," + num("%.17g", c.momentum_drift) + "\n";
+           num("%.17g", c.energy_drift_per_rev) + "," + num("%.17g", c.energy_drift_share) + "," +
+           num("%.17g", c.momentum_drift) + "\n";
   }
   return out;
 }
@@ -432,14 +439,15 @@ std::string md_or_dash(const char* f, double v) {
 
 std::string cases_md(const StudyResult& r) {
   std::string out =
-      "| # | case | steps | wall [s] | steps/s | ns per point-step | max \\|dH\\|/avail | drift /rev | "
-      "momentum drift |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|\n";
+      "| # | case | steps | wall [s] | steps/s | ns per point-step | max \\|dH\\|/avail | drift /rev | drift share | "
+      "momentum drift |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (std::size_t i = 0; i < r.records.size(); ++i) {
     const auto& c = r.records[i];
     out += "| " + std::to_string(i) + " | " + (c.label.empty() ? "—" : c.label) + " | " + std::to_string(c.steps) +
            " | " + md_or_dash("%.2f", c.wall_seconds) + " | " + md_or_dash("%.0f", c.steps_per_second) + " | " +
            md_or_dash("%.1f", c.ns_per_particle_step) + " | " + md_or_dash("%.3e", c.max_energy_error) + " | " +
-           md_or_dash("%.2e", c.energy_drift_per_rev) + " | " + md_or_dash("%.2e", c.momentum_drift) + " |\n";
+           md_or_dash("%.2e", c.energy_drift_per_rev) + " | " + md_or_dash("%.2f", c.energy_drift_share) + " | " +
+           md_or_dash("%.2e", c.momentum_drift) + " |\n";
   }
   return out;
 }

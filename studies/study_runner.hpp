@@ -32,6 +32,7 @@ struct CaseRecord {
   std::vector<std::pair<double, double>> energy_by_output;  // (t, max |dH|/available over [0, t])
   double max_energy_error = 0;
   double energy_drift_per_rev = 0;  // slope of the per-revolution envelope of |dH|/available
+  double energy_drift_share = 0;    // slope x run length / max error: ~1 secular, ~0 bounded
   double momentum_drift = 0;        // max |P(t) - P(0)| / sqrt(2 mass kinetic(0))
   long steps = 0;
   double wall_seconds = 0, steps_per_second = 0, ns_per_particle_step = 0;

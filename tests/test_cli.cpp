@@ -202,10 +202,15 @@ TEST_F(Cli, ShippedReferenceCaseRunsShrunk) {
   ASSERT_EQ(j["e_M"].size(), 2u);
   EXPECT_EQ(j["e_M"][0]["M"].get<long>(), 100);
   EXPECT_EQ(j["e_M"][1]["M"].get<long>(), 200);
-  // Giving both output keys is refused, and nothing is written.
+  // Overriding output.times replaces the file's output.revolutions; giving both as overrides
+  // is refused, and nothing is written.
+  const fs::path out3 = dir_ / "ref3";
+  const Result times = kelvin("run " + shell_quote(cfg.string()) + " --out " + shell_quote(out3.string()) +
+                              " --set 'output.times=[0.02]' --set particles.n=16 --set hpm.grid=8 -q");
+  EXPECT_EQ(times.exit_code, 0) << times.err;
   const fs::path out2 = dir_ / "ref2";
   const Result bad = kelvin("run " + shell_quote(cfg.string()) + " --out " + shell_quote(out2.string()) +
-                            " --set 'output.times=[6]'");
+                            " --set 'output.times=[6]' --set 'output.revolutions=[3]'");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("exactly one"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(out2));
