@@ -76,6 +76,8 @@ struct RunConfig {
   bool pv = true;                   // PV diagnostics at t = 0 and the output times
   int pv_grid = 0;                  // their grid, nodes per side; 0: hpm.grid
   int pv_grid_resolved() const { return pv_grid > 0 ? pv_grid : hpm.grid; }
+  std::vector<double> snapshot_times; // [time], each one of output_times
+  int snapshot_grid = 128;          // plotting grid of the snapshots, nodes per side
   Controls controls;
   std::string name = "case";        // label for tables
 };

@@ -439,6 +439,15 @@ const std::vector<Key>& schema() {
        "Steps between rows of diagnostics.csv (t = 0 and the last step are always written).",
        [](RunConfig& c, const Value& v) { c.diagnostics_every = static_cast<int>(v.integer); },
        [](const RunConfig& c) -> nlohmann::json { return c.diagnostics_every; }},
+      {"output", "snapshots", Type::real_list, "[] (none)", "as the output times", gt(0), {},
+       "Times of field snapshots (NetCDF and gnuplot text of depth, velocity, PV, particles and tracers), "
+       "in the unit of the output times (revolutions or time); each must be one of the output times.",
+       [](RunConfig& c, const Value& v) { c.snapshot_times = v.reals; },
+       [](const RunConfig& c) -> nlohmann::json { return c.snapshot_times; }},
+      {"output", "snapshot_grid", Type::integer, "128", "nodes per side", in(4, 4096), {},
+       "Plotting grid of the snapshots' gridded fields (the particles spread with the cubic B-spline).",
+       [](RunConfig& c, const Value& v) { c.snapshot_grid = static_cast<int>(v.integer); },
+       [](const RunConfig& c) -> nlohmann::json { return c.snapshot_grid; }},
       {"output", "pv", Type::boolean, "true", "-", any(), {},
        "Potential-vorticity diagnostics at t = 0 and every output time (pv.csv, pv_loops.csv): PV drift, "
        "enstrophies, the Stokes check and the particles inside each loop.",
@@ -985,6 +994,18 @@ void resolve(Walk& w, const Reader& rd) {
                            fmt_num(max_steps) + " steps are allowed");
     c.output_times.push_back(t);
   }
+  // Snapshots: in the unit of the output times, each one of them.
+  for (std::size_t j = 0; j < c.snapshot_times.size(); ++j) {
+    const double t = c.snapshot_times[j] * scale;
+    const bool found = std::any_of(c.output_times.begin(), c.output_times.end(),
+                                   [&](double o) { return std::abs(o - t) <= whole_step_tolerance * std::max(1.0, o); });
+    if (!found)
+      fail_at("output.snapshots", "output.snapshots[" + std::to_string(j) + "] = " + fmt_num(c.snapshot_times[j]) +
+                                      " is not one of the output times (" + out_key + ")");
+    c.snapshot_times[j] = t;
+  }
+  if (!c.snapshot_times.empty() && !c.physics.periodic)
+    fail_at("output.snapshots", "output.snapshots needs a periodic domain (the gridded fields are periodic)");
 }
 
 // nlohmann::json object -> toml::table (null members dropped), for validate_config.

@@ -85,6 +85,32 @@ RunRecord run_case(const RunConfig& cfg, const ProgressFn& progress) {
   diag_row(0.0);
   std::vector<std::vector<double>> C0;
   sample_loops(cfg, tr, 0.0, rec.resolution_length, nullptr, rec, &C0);
+  // Snapshots reuse the PV machinery on their own (finer) plotting grid.
+  std::optional<PvDiagnostics> snap;
+  if (!cfg.snapshot_times.empty()) snap.emplace(ph, cfg.snapshot_grid, p, tr, false);
+  auto take_snapshot = [&](double t) {
+    for (double ts : cfg.snapshot_times)
+      if (std::abs(ts - t) <= 1e-9 * std::max(1.0, t)) {
+        PvSample unused;
+        snap->sample(t, p, tr, unused);
+        Snapshot s;
+        s.t = t;
+        s.revolutions = ph.f0 != 0 ? t / ph.revolution_period() : NAN;
+        s.n = snap->n();
+        s.x0 = ph.x0;
+        s.y0 = ph.y0;
+        s.L = ph.L;
+        s.h = snap->grid_depth();
+        s.u = snap->grid_u();
+        s.v = snap->grid_v();
+        s.zeta = snap->vorticity();
+        s.q = snap->grid_pv();
+        s.particles = p;
+        s.particle_q = snap->particle_pv();
+        s.tracers = tr;
+        rec.snapshots.push_back(std::move(s));
+      }
+  };
   std::optional<PvDiagnostics> pv;
   if (cfg.pv && ph.periodic) {  // the PV grid is periodic (spectral curl); none in free space
     pv.emplace(ph, cfg.pv_grid_resolved(), p, tr);
@@ -101,6 +127,7 @@ RunRecord run_case(const RunConfig& cfg, const ProgressFn& progress) {
     if (is_out) {
       sample_loops(cfg, tr, t, rec.resolution_length, &C0, rec, nullptr);
       if (pv) rec.pv.push_back(pv->sample(t, p, tr));
+      if (snap) take_snapshot(t);
       ++next_out;
     }
     if (progress) progress(step, n_steps, t);

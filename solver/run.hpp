@@ -8,6 +8,7 @@
 
 #include "solver/config.hpp"
 #include "solver/pv.hpp"
+#include "solver/snapshot.hpp"
 
 namespace kelvin {
 
@@ -44,6 +45,7 @@ struct RunRecord {
   std::vector<CirculationRow> circulation; // t = 0 and every output time
   std::vector<LoopRow> loops;              // t = 0 and every output time
   std::vector<PvSample> pv;                // t = 0 and every output time (when cfg.pv)
+  std::vector<Snapshot> snapshots;         // at cfg.snapshot_times
   double available_energy = 0;             // H(0) - c0 (sum m)^2 / (2 L^2)
   double max_energy_rel_error = 0;         // max over sampled times of |H(t) - H(0)| / available
   double resolution_length = 0;

@@ -436,3 +436,50 @@ nlohmann::ordered_json to_json(const ConvergenceTable& table) {
 std::string format_json(const ConvergenceTable& table) { return to_json(table).dump(2) + "\n"; }
 
 }  // namespace kelvin::study
+
+namespace kelvin::study {
+
+namespace {
+std::string plot_provenance(const ConvergenceTable& table) {
+  std::string out;
+  for (const auto& [k, v] : table.provenance()) out += "# " + k + ": " + v + "\n";
+  return out;
+}
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? '\'' : c;
+  return out + "\"";
+}
+}  // namespace
+
+std::string format_plot_data(const ConvergenceTable& table) {
+  std::string out = plot_provenance(table);
+  const auto an = table.analyze();
+  for (std::size_t i = 0; i < an.size(); ++i) {
+    const SeriesAnalysis& a = an[i];
+    if (i > 0) out += "\n\n";
+    out += "# index " + std::to_string(i) + ": " + quantity_label(a.series) + " axis " + a.series.axis +
+           " T = " + g17(a.series.t_revolutions) + " revolutions; order " + g17(a.fit.order) + " (" +
+           std::string(to_string(a.fit.status)) + ")\n";
+    out += "# value h error abs_error used local_order\n";
+    for (const AnalyzedPoint& p : a.points)
+      out += g17(p.value) + " " + g17(p.h) + " " + g17(p.error) + " " + g17(std::abs(p.error)) + " " +
+             (p.used ? "1" : "0") + " " + g17(p.local_order) + "\n";
+  }
+  return out;
+}
+
+std::string format_plot_index(const ConvergenceTable& table) {
+  std::string out = plot_provenance(table);
+  out += "# index quantity axis t_revolutions variant order log_constant status\n";
+  const auto an = table.analyze();
+  for (std::size_t i = 0; i < an.size(); ++i) {
+    const SeriesAnalysis& a = an[i];
+    out += std::to_string(i) + " " + a.series.quantity + " " + a.series.axis + " " + g17(a.series.t_revolutions) +
+           " " + quoted(a.series.variant) + " " + g17(a.fit.order) + " " + g17(a.fit.log_constant) + " " +
+           (a.fit.status == FitStatus::asymptotic ? "asymptotic" : "not_asymptotic") + "\n";
+  }
+  return out;
+}
+
+}  // namespace kelvin::study

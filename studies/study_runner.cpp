@@ -93,6 +93,16 @@ CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Prove
     r.energy_by_output.emplace_back(t, worst);
   }
   r.max_energy_error = rec.max_energy_rel_error;
+  {
+    const std::size_t n = rec.diagnostics.size(), bins = 2000;
+    const std::size_t per = std::max<std::size_t>(1, (n + bins - 1) / bins);
+    for (std::size_t a = 0; a < n; a += per) {
+      std::size_t best = a;
+      for (std::size_t b = a; b < std::min(n, a + per); ++b)
+        if (std::abs(rec.diagnostics[b].energy_rel_error) > std::abs(rec.diagnostics[best].energy_rel_error)) best = b;
+      r.energy_series.emplace_back(rec.diagnostics[best].t, rec.diagnostics[best].energy_rel_error);
+    }
+  }
   // Secular drift: the envelope of |dH| / available per revolution (or per 1/20 of the run
   // without rotation), and its least-squares slope against time in revolutions.
   if (!rec.diagnostics.empty()) {
@@ -154,6 +164,8 @@ nlohmann::json to_json(const CaseRecord& r) {
     j["loops"].push_back({l.t, l.ring, l.M, l.length, l.area, l.max_turning, l.max_segment_dx});
   j["energy_by_output"] = nlohmann::json::array();
   for (const auto& [t, e] : r.energy_by_output) j["energy_by_output"].push_back({t, e});
+  j["energy_series"] = nlohmann::json::array();
+  for (const auto& [t, e] : r.energy_series) j["energy_series"].push_back({t, num_or_null(e)});
   j["max_energy_error"] = num_or_null(r.max_energy_error);
   j["energy_drift_per_rev"] = num_or_null(r.energy_drift_per_rev);
   j["energy_drift_share"] = num_or_null(r.energy_drift_share);
@@ -185,6 +197,7 @@ CaseRecord case_record_from_json(const nlohmann::json& j) {
     r.loops.push_back({l.at(0).get<double>(), l.at(1).get<std::size_t>(), l.at(2).get<std::size_t>(),
                        num_from(l.at(3)), num_from(l.at(4)), num_from(l.at(5)), num_from(l.at(6))});
   for (const auto& e : j.at("energy_by_output")) r.energy_by_output.emplace_back(e.at(0).get<double>(), num_from(e.at(1)));
+  for (const auto& e : j.at("energy_series")) r.energy_series.emplace_back(e.at(0).get<double>(), num_from(e.at(1)));
   r.max_energy_error = num_from(j.at("max_energy_error"));
   r.energy_drift_per_rev = num_from(j.at("energy_drift_per_rev"));
   r.energy_drift_share = num_from(j.at("energy_drift_share"));
@@ -502,6 +515,20 @@ std::vector<std::string> write_study_outputs(const std::filesystem::path& out, c
   files.emplace_back("convergence.md", conv_md);
   files.emplace_back("convergence.tex", format_latex(result.table));
   files.emplace_back("convergence.json", format_json(result.table));
+  files.emplace_back("plot_data.dat", format_plot_data(result.table));
+  files.emplace_back("plot_index.dat", format_plot_index(result.table));
+  {
+    // Energy error against time, one block per case (gnuplot `index i` = case i).
+    std::string es = prov_lines + "# energy error (H(t) - H(0)) / available energy against time, one block per case\n";
+    for (std::size_t i = 0; i < result.records.size(); ++i) {
+      const auto& c = result.records[i];
+      if (i > 0) es += "\n\n";
+      es += "# index " + std::to_string(i) + ": " + c.label + "\n# t revolutions energy_rel_error\n";
+      for (const auto& [t, e] : c.energy_series)
+        es += num("%.10g", t) + " " + num("%.10g", revolutions(t, c.revolution_period)) + " " + num("%.10g", e) + "\n";
+    }
+    files.emplace_back("energy_series.dat", es);
+  }
   std::string report = "# " + spec.title + "\n\n";
   if (!spec.description.empty()) report += spec.description + "\n\n";
   report += "Reproduce: `kelvin study " + spec.file.string() + (spec.size == "smoke" ? " --size smoke" : "") +

@@ -30,6 +30,9 @@ struct CaseRecord {
   std::vector<CirculationRow> circulation;
   std::vector<LoopRow> loops;
   std::vector<std::pair<double, double>> energy_by_output;  // (t, max |dH|/available over [0, t])
+  // (H(t) - H(0)) / available energy, thinned to at most ~2000 rows: in each bin of the run the
+  // sample of largest |error| is kept, so the envelope survives the thinning.
+  std::vector<std::pair<double, double>> energy_series;
   double max_energy_error = 0;
   double energy_drift_per_rev = 0;  // slope of the per-revolution envelope of |dH|/available
   double energy_drift_share = 0;    // slope x run length / max error: ~1 secular, ~0 bounded
