@@ -8,5 +8,5 @@ add_library(kelvin_study
   study_cli.cpp
 )
 target_include_directories(kelvin_study PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(kelvin_study PUBLIC kelvin_solver GSL::gsl nlohmann_json::nlohmann_json CLI11::CLI11
+target_link_libraries(kelvin_study PUBLIC kelvin_solver kelvin_reference GSL::gsl nlohmann_json::nlohmann_json CLI11::CLI11
                       PRIVATE tomlplusplus::tomlplusplus)

@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "solver/progress.hpp"
 #include "solver/provenance.hpp"
+#include "reference/reference_data.hpp"
 #include "studies/study_runner.hpp"
 #include "studies/study_spec.hpp"
 
@@ -82,6 +84,15 @@ int run_study_command(const StudyCommand& cmd) {
     return exit_usage;
   }
   const Provenance prov = collect_provenance(cmd.args);
+  std::optional<reference::ReferenceSet> ref;
+  if (spec.reference.enabled && !cmd.merge) {
+    try {
+      ref = reference::load_reference(spec.reference.dir);
+    } catch (const std::exception& e) {
+      error(spec.file.string() + ": reference.dir = " + spec.reference.dir.string() + ": " + e.what());
+      return exit_usage;
+    }
+  }
 
   // Run (or reuse) the cases asked for.
   std::vector<CaseRecord> records;
@@ -96,7 +107,7 @@ int run_study_command(const StudyCommand& cmd) {
         bool computed = false;
         records.push_back(run_or_load_case(c, work, prov, &computed, [&](long d, long n, double t) {
           progress.update(d, n, t, t_end);
-        }));
+        }, ref ? &*ref : nullptr));
         progress.finish();
         if (!cmd.quiet) {
           if (computed)

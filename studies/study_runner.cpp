@@ -16,6 +16,7 @@
 #include "solver/atomic_file.hpp"
 #include "solver/config_io.hpp"
 #include "solver/integrators.hpp"
+#include "reference/reference_data.hpp"
 #include "studies/convergence_writers.hpp"
 
 namespace kelvin::study {
@@ -74,7 +75,43 @@ const std::string& binary_hash() {
   return h;
 }
 
-CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Provenance& prov) {
+std::map<std::string, double> reference_errors(const Snapshot& s, const reference::ReferenceSet& ref) {
+  const reference::ReferenceSnapshot& r = ref.at(s.t, 1e-9 * std::max(1.0, s.t));
+  const int n = s.n, m = r.m;
+  if (std::abs(r.L - s.L) > 1e-12 * s.L || std::abs(r.x0 - s.x0) > 1e-12 * s.L || std::abs(r.y0 - s.y0) > 1e-12 * s.L)
+    throw StudyError("the reference solution's domain differs from the run's");
+  const int k = std::min(n, m);
+  if (std::max(n, m) % k != 0)
+    throw StudyError("the run's grid (" + std::to_string(n) + ") and the reference grid (" + std::to_string(m) +
+                     ") do not nest: one must divide the other");
+  const int sr = n / k, sf = m / k;  // strides into the run's and the reference's grids
+  double h_scale = 0, q_scale = 0;
+  const double H = ref.index.at("physics").at("H").get<double>();
+  const double f0 = ref.index.at("physics").at("f0").get<double>();
+  for (std::size_t i = 0; i < r.h.size(); ++i) {
+    h_scale = std::max(h_scale, std::abs(r.h[i] - H));
+    q_scale = std::max(q_scale, std::abs(r.q[i] - f0 / H));
+  }
+  double eh2 = 0, ehm = 0, eq2 = 0, eqm = 0;
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) {
+      const std::size_t a = static_cast<std::size_t>(i * sr) * n + static_cast<std::size_t>(j * sr);
+      const std::size_t b = static_cast<std::size_t>(i * sf) * m + static_cast<std::size_t>(j * sf);
+      const double dh = s.h[a] - r.h[b], dq = s.q[a] - r.q[b];
+      eh2 += dh * dh;
+      eq2 += dq * dq;
+      ehm = std::max(ehm, std::abs(dh));
+      eqm = std::max(eqm, std::abs(dq));
+    }
+  const double nk = static_cast<double>(k) * k;
+  return {{"depth_l2", std::sqrt(eh2 / nk) / h_scale},
+          {"depth_max", ehm / h_scale},
+          {"pv_l2", std::sqrt(eq2 / nk) / q_scale},
+          {"pv_max", eqm / q_scale}};
+}
+
+CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Provenance& prov,
+                            const reference::ReferenceSet* ref) {
   CaseRecord r;
   r.hash = c.hash;
   r.binary = binary_hash();
@@ -87,10 +124,37 @@ CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Prove
   r.circulation = rec.circulation;
   r.loops = rec.loops;
   for (double t : rec.config.output_times) {
+    CaseRecord::OutputMetrics m;
+    m.t = t;
     double worst = 0;
     for (const auto& d : rec.diagnostics)
       if (d.t <= t * (1 + 1e-12)) worst = std::max(worst, std::abs(d.energy_rel_error));
-    r.energy_by_output.emplace_back(t, worst);
+    m.values["energy"] = worst;
+    for (const auto& p : rec.pv) {
+      if (std::abs(p.t - t) > 1e-9 * std::max(1.0, t)) continue;
+      m.values["pv_drift"] = p.drift_rms;
+      m.values["pv_drift_max"] = p.drift_max;
+      m.values["enstrophy_q2"] = p.q2_particles_rel;
+      m.values["enstrophy_q3"] = p.q3_particles_rel;
+      m.values["enstrophy_anomaly"] = p.qa2_particles_rel;
+      m.values["enstrophy_q2_grid"] = p.q2_grid_rel;
+      m.values["enstrophy_q3_grid"] = p.q3_grid_rel;
+      m.values["enstrophy_anomaly_grid"] = p.qa2_grid_rel;
+      // Stokes check of ring 0 at its finest resolution.
+      const LoopPv* best = nullptr;
+      for (const auto& l : p.loops)
+        if (l.ring == 0 && (!best || l.M > best->M)) best = &l;
+      if (best) {
+        m.values["stokes_particles"] = best->stokes_particles;
+        m.values["stokes_grid"] = best->stokes_grid_split;
+        m.values["inside_change"] = static_cast<double>(best->inside_change);
+      }
+    }
+    if (ref)
+      for (const Snapshot& snap : rec.snapshots)
+        if (std::abs(snap.t - t) <= 1e-9 * std::max(1.0, t))
+          for (const auto& [key, v] : reference_errors(snap, *ref)) m.values[key] = v;
+    r.metrics.push_back(std::move(m));
   }
   r.max_energy_error = rec.max_energy_rel_error;
   {
@@ -162,8 +226,12 @@ nlohmann::json to_json(const CaseRecord& r) {
   j["loops"] = nlohmann::json::array();
   for (const auto& l : r.loops)
     j["loops"].push_back({l.t, l.ring, l.M, l.length, l.area, l.max_turning, l.max_segment_dx});
-  j["energy_by_output"] = nlohmann::json::array();
-  for (const auto& [t, e] : r.energy_by_output) j["energy_by_output"].push_back({t, e});
+  j["metrics"] = nlohmann::json::array();
+  for (const auto& m : r.metrics) {
+    nlohmann::json v = nlohmann::json::object();
+    for (const auto& [k, x] : m.values) v[k] = num_or_null(x);
+    j["metrics"].push_back({{"t", m.t}, {"values", v}});
+  }
   j["energy_series"] = nlohmann::json::array();
   for (const auto& [t, e] : r.energy_series) j["energy_series"].push_back({t, num_or_null(e)});
   j["max_energy_error"] = num_or_null(r.max_energy_error);
@@ -196,7 +264,12 @@ CaseRecord case_record_from_json(const nlohmann::json& j) {
   for (const auto& l : j.at("loops"))
     r.loops.push_back({l.at(0).get<double>(), l.at(1).get<std::size_t>(), l.at(2).get<std::size_t>(),
                        num_from(l.at(3)), num_from(l.at(4)), num_from(l.at(5)), num_from(l.at(6))});
-  for (const auto& e : j.at("energy_by_output")) r.energy_by_output.emplace_back(e.at(0).get<double>(), num_from(e.at(1)));
+  for (const auto& m : j.at("metrics")) {
+    CaseRecord::OutputMetrics om;
+    om.t = m.at("t").get<double>();
+    for (auto it = m.at("values").begin(); it != m.at("values").end(); ++it) om.values[it.key()] = num_from(it.value());
+    r.metrics.push_back(std::move(om));
+  }
   for (const auto& e : j.at("energy_series")) r.energy_series.emplace_back(e.at(0).get<double>(), num_from(e.at(1)));
   r.max_energy_error = num_from(j.at("max_energy_error"));
   r.energy_drift_per_rev = num_from(j.at("energy_drift_per_rev"));
@@ -227,13 +300,13 @@ std::optional<CaseRecord> load_case_record(const std::filesystem::path& work, co
 }
 
 CaseRecord run_or_load_case(const CaseSpec& c, const std::filesystem::path& work, const Provenance& prov,
-                            bool* computed, const CaseProgress& progress) {
+                            bool* computed, const CaseProgress& progress, const reference::ReferenceSet* ref) {
   if (auto r = load_case_record(work, c)) {
     if (computed) *computed = false;
     return *r;
   }
   const RunRecord rec = run_case(c.config, progress);
-  CaseRecord r = make_case_record(c, rec, prov);
+  CaseRecord r = make_case_record(c, rec, prov, ref);
   ensure_directory(work);
   write_file_atomic(work / (c.hash + ".json"), to_json(r).dump(1) + "\n");
   if (computed) *computed = true;
@@ -247,9 +320,12 @@ bool StudyResult::gate_ok() const {
 namespace {
 
 double quantity_at(const std::string& q, const CaseRecord& r, double t) {
-  if (q == "energy") {
-    for (const auto& [tt, e] : r.energy_by_output)
-      if (std::abs(tt - t) <= 1e-9 * std::max(1.0, t)) return e;
+  if (q != "circulation") {
+    for (const auto& m : r.metrics)
+      if (std::abs(m.t - t) <= 1e-9 * std::max(1.0, t)) {
+        auto it = m.values.find(q);
+        return it == m.values.end() ? NAN : it->second;
+      }
     return NAN;
   }
   // circulation: ring 0, finest M
@@ -265,7 +341,7 @@ double quantity_at(const std::string& q, const CaseRecord& r, double t) {
 
 std::vector<double> output_times(const CaseRecord& r) {
   std::vector<double> t;
-  for (const auto& [tt, e] : r.energy_by_output) t.push_back(tt);
+  for (const auto& m : r.metrics) t.push_back(m.t);
   return t;
 }
 

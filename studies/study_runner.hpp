@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@
 #include "studies/convergence.hpp"
 #include "studies/study_spec.hpp"
 
+namespace kelvin::reference {
+struct ReferenceSet;
+}
+
 namespace kelvin::study {
 
 // What a study keeps of one run: everything the fits and tables read, nothing more.
@@ -29,7 +34,14 @@ struct CaseRecord {
   double revolution_period = 0;
   std::vector<CirculationRow> circulation;
   std::vector<LoopRow> loops;
-  std::vector<std::pair<double, double>> energy_by_output;  // (t, max |dH|/available over [0, t])
+  // Per output time t, the named numbers the inter-case fits read (see known_quantities()):
+  // "energy" = max |dH|/available over [0, t]; "pv_drift", "enstrophy_*", "stokes_*" from the
+  // PV diagnostics; "depth_l2", "pv_l2", ... against an Eulerian reference, when the study has one.
+  struct OutputMetrics {
+    double t = 0;
+    std::map<std::string, double> values;
+  };
+  std::vector<OutputMetrics> metrics;
   // (H(t) - H(0)) / available energy, thinned to at most ~2000 rows: in each bin of the run the
   // sample of largest |error| is kept, so the envelope survives the thinning.
   std::vector<std::pair<double, double>> energy_series;
@@ -48,8 +60,14 @@ CaseRecord case_record_from_json(const nlohmann::json& j);  // throws on a malfo
 // Content hash of the running executable (/proc/self/exe), 16 hex digits.
 const std::string& binary_hash();
 
-// Distil a run into a record.
-CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Provenance& prov);
+// Distil a run into a record; with a reference, the errors of its snapshots against it.
+CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Provenance& prov,
+                            const reference::ReferenceSet* ref = nullptr);
+
+// Errors of a snapshot's gridded depth and PV against a reference snapshot of the same time, on
+// the coarser of the two node sets (the grids nest: one size divides the other); throws
+// StudyError when they do not. Keys depth_l2, depth_max, pv_l2, pv_max (see known_quantities).
+std::map<std::string, double> reference_errors(const Snapshot& s, const reference::ReferenceSet& ref);
 
 // The stored record of case c in `work`, if there is one from this binary.
 std::optional<CaseRecord> load_case_record(const std::filesystem::path& work, const CaseSpec& c);
@@ -58,7 +76,8 @@ std::optional<CaseRecord> load_case_record(const std::filesystem::path& work, co
 using CaseProgress = std::function<void(long step, long n_steps, double t)>;
 CaseRecord run_or_load_case(const CaseSpec& c, const std::filesystem::path& work,
                             const Provenance& prov, bool* computed = nullptr,
-                            const CaseProgress& progress = {});
+                            const CaseProgress& progress = {},
+                            const reference::ReferenceSet* ref = nullptr);
 
 struct GateVerdict {
   std::string variant, expect;

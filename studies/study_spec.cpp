@@ -174,6 +174,20 @@ const std::vector<QuantityInfo>& known_quantities() {
   static const std::vector<QuantityInfo> q = {
       {"circulation", {"M", "dt", "N"}, "|e_M| = |C_M(t) - C_M(0)| / |C_M(0)| of ring 0 (finest M on the dt and N axes)"},
       {"energy", {"dt", "N"}, "max over [0, t] of |H - H(0)| / available energy"},
+      {"pv_drift", {"dt", "N"}, "RMS over particles of q_k(t) - q_k(0), relative to the PV anomaly scale"},
+      {"pv_drift_max", {"dt", "N"}, "max over particles of |q_k(t) - q_k(0)|, relative to the PV anomaly scale"},
+      {"enstrophy_q2", {"dt", "N"}, "(Q(t) - Q(0)) / Q(0) for f(q) = q^2, particle weights, interpolated q_k(t)"},
+      {"enstrophy_q3", {"dt", "N"}, "the same for f(q) = q^3"},
+      {"enstrophy_anomaly", {"dt", "N"}, "the same for f(q) = (q - f0/H)^2"},
+      {"enstrophy_q2_grid", {"dt", "N"}, "(Q(t) - Q(0)) / Q(0), f(q) = q^2, from the gridded field"},
+      {"enstrophy_q3_grid", {"dt", "N"}, "the same for f(q) = q^3"},
+      {"enstrophy_anomaly_grid", {"dt", "N"}, "the same for f(q) = (q - f0/H)^2"},
+      {"stokes_particles", {"dt", "N"}, "(sum of m_k q_k inside ring 0 - C) / C at its finest M"},
+      {"stokes_grid", {"dt", "N"}, "(grid integral of zeta inside ring 0 + f0 A - C) / C at its finest M"},
+      {"depth_l2", {"dt", "N"}, "RMS of gridded depth - reference depth over the shared nodes, / max |h_ref - H|"},
+      {"depth_max", {"dt", "N"}, "max |gridded depth - reference depth| over the shared nodes, / max |h_ref - H|"},
+      {"pv_l2", {"dt", "N"}, "RMS of gridded PV - reference PV over the shared nodes, / max |q_ref - f0/H|"},
+      {"pv_max", {"dt", "N"}, "max |gridded PV - reference PV| over the shared nodes, / max |q_ref - f0/H|"},
   };
   return q;
 }
@@ -211,7 +225,7 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
   s.file = file;
   s.size = size;
   TableReader top(root, "", fname);
-  top.check_unknown({"study", "axes", "variants", "fits", "gate", "smoke"});
+  top.check_unknown({"study", "axes", "variants", "fits", "gate", "smoke", "reference"});
 
   {
     TableReader r(*sub_table(root, "study", fname, true), "study", fname);
@@ -319,6 +333,18 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
     if (!fitted) r.fail("quantity", "= \"" + s.gate.quantity + "\" on axis " + s.gate.axis + " is not among the [[fits]]");
   }
 
+  if (const toml::table* rt = sub_table(root, "reference", fname, false)) {
+    TableReader r(*rt, "reference", fname);
+    s.reference.enabled = true;
+    s.reference.dir = file.parent_path() / r.str("dir", "", true);
+    s.reference.revolutions = r.number("revolutions", s.reference.revolutions);
+    r.check_unknown({"dir", "revolutions"});
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(s.reference.dir / "index.json", ec))
+      r.fail("dir", "= " + s.reference.dir.string() + " holds no reference solution (index.json); regenerate it "
+                    "with `kelvin reference` (see reference/README.md)");
+  }
+
   if (const toml::table* sm = sub_table(root, "smoke", fname, false)) {
     TableReader r(*sm, "smoke", fname);
     std::vector<std::string> allowed = {"set"};
@@ -395,6 +421,20 @@ std::vector<CaseSpec> expand_cases(const StudySpec& spec) {
       }
       if (spec.axis("M") && c.config.rings.empty())
         throw StudyError(spec.file.string() + ": the M axis needs a ring in the base case " + spec.case_file.string());
+      if (spec.reference.enabled) {
+        // A snapshot at the reference time on the run's own PV grid (load once more with it).
+        std::ostringstream os;
+        os.precision(17);
+        os << "output.snapshots=[" << spec.reference.revolutions << "]";
+        c.overrides.push_back(os.str());
+        c.overrides.push_back("output.snapshot_grid=" + std::to_string(c.config.pv_grid_resolved()));
+        try {
+          c.config = load_config(spec.case_file, c.overrides);
+        } catch (const std::exception& e) {
+          throw StudyError(spec.file.string() + ": case " + std::to_string(c.index) + " (" + c.label +
+                           "), with the reference snapshot: " + e.what());
+        }
+      }
       c.hash = config_hash(c.config);
       cases.push_back(std::move(c));
     }

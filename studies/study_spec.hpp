@@ -65,6 +65,15 @@ struct GateSpec {
   double low = 1.8, high = 2.2;
 };
 
+// An Eulerian reference solution (reference/) to compare the particle runs with: each case then
+// takes a snapshot at `revolutions` on its own PV grid, and the errors of the gridded depth and
+// PV against the reference are fitted like any other quantity.
+struct ReferenceSpec {
+  bool enabled = false;
+  std::filesystem::path dir;  // a folder written by `kelvin reference`
+  double revolutions = 3;
+};
+
 struct StudySpec {
   std::filesystem::path file;
   std::string size = "report";  // "report" or "smoke"
@@ -75,6 +84,7 @@ struct StudySpec {
   std::vector<VariantSpec> variants;  // at least one (a nameless default)
   std::vector<FitSpec> fits;
   GateSpec gate;
+  ReferenceSpec reference;
 
   const AxisSpec* axis(const std::string& name) const;
 };
