@@ -1,0 +1,68 @@
+// The pv and resolution studies at smoke size (issue 4 item 5): the shipped study files, run
+// in-process with records in a temporary folder, in a few seconds.
+//   pv:         no particle leaves the loop, the error of the gridded depth against the stored
+//               Eulerian reference falls as N grows, and the Stokes check holds to the quadrature
+//               error of the grid (|mismatch| < 1%, measured 0.08-0.14%);
+//   resolution: second order in M for every N whose loop is resolved (N = 64^2, 128^2 at
+//               T = 1 revolution; at N = 32^2 the 8^2 grid and alpha = 2 dx = 1.57 barely
+//               deform the loop, e_M ~ 1e-8, and the fit honestly says "not asymptotic").
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "reference/reference_data.hpp"
+#include "solver/provenance.hpp"
+#include "studies/study_runner.hpp"
+#include "studies/study_spec.hpp"
+
+using namespace kelvin::study;
+namespace fs = std::filesystem;
+
+namespace {
+StudyResult run_smoke(const std::string& name) {
+  const StudySpec spec = load_study(fs::path(KELVIN_SOURCE_DIR) / "studies" / (name + ".toml"), "smoke");
+  const auto cases = expand_cases(spec);
+  std::optional<kelvin::reference::ReferenceSet> ref;
+  if (spec.reference.enabled) ref = kelvin::reference::load_reference(spec.reference.dir);
+  std::random_device rd;
+  const fs::path work = fs::temp_directory_path() / ("kelvin_smoke_" + name + "_" + std::to_string(rd()));
+  const kelvin::Provenance prov = kelvin::collect_provenance({"test_studies_smoke"});
+  std::vector<CaseRecord> recs;
+  for (const auto& c : cases) recs.push_back(run_or_load_case(c, work, prov, nullptr, {}, ref ? &*ref : nullptr));
+  std::error_code ec;
+  fs::remove_all(work, ec);
+  return merge_study(spec, cases, recs, prov);
+}
+}  // namespace
+
+TEST(StudiesSmoke, PvAgainstTheEulerianReference) {
+  const StudyResult r = run_smoke("pv");
+  ASSERT_EQ(r.records.size(), 3u);
+  double previous = INFINITY;
+  for (const auto& rec : r.records) {
+    ASSERT_EQ(rec.metrics.size(), 1u);
+    const auto& m = rec.metrics.front().values;
+    ASSERT_TRUE(m.count("depth_l2")) << rec.label << ": no reference comparison";
+    EXPECT_EQ(m.at("inside_change"), 0.0) << rec.label << ": particles crossed the material loop";
+    EXPECT_LT(m.at("depth_l2"), previous) << rec.label << ": the depth error must fall as N grows";
+    previous = m.at("depth_l2");
+    EXPECT_LT(std::abs(m.at("stokes_grid")), 1e-2) << rec.label;
+    for (const char* k : {"pv_drift", "enstrophy_q2", "enstrophy_anomaly", "pv_l2", "pv_max"})
+      EXPECT_TRUE(std::isfinite(m.at(k))) << rec.label << " " << k;
+    std::printf("[pv smoke] %-6s depth_l2 %.3e pv_l2 %.3e pv_drift %.3e stokes_grid %.2e\n", rec.label.c_str(),
+                m.at("depth_l2"), m.at("pv_l2"), m.at("pv_drift"), m.at("stokes_grid"));
+  }
+}
+
+TEST(StudiesSmoke, ResolutionSecondOrderInMForResolvedN) {
+  const StudyResult r = run_smoke("resolution");
+  int checked = 0;
+  for (const auto& a : r.table.analyze()) {
+    if (a.series.variant == "N=32") continue;  // see the header comment
+    ++checked;
+    EXPECT_TRUE(within(a.fit, 1.8, 2.2)) << a.series.variant << ": order " << a.fit.order << " [" << a.fit.ci_low
+                                         << ", " << a.fit.ci_high << "] " << a.fit.note;
+  }
+  EXPECT_EQ(checked, 2);
+}
