@@ -582,6 +582,21 @@ std::vector<double> resample_periodic(std::span<const double> f, int n, int m) {
   return std::vector<double>(fft.real(), fft.real() + static_cast<std::size_t>(m) * m);
 }
 
+std::vector<double> subsample_periodic(std::span<const double> f, int n, int m) {
+  if (n < 1 || m < 1 || n % m != 0)
+    throw std::invalid_argument("subsample_periodic: m = " + std::to_string(m) + " must divide n = " + std::to_string(n));
+  const std::size_t nn = static_cast<std::size_t>(n) * n;
+  if (f.size() != nn)
+    throw std::invalid_argument("subsample_periodic: field has " + std::to_string(f.size()) + " values, expected " +
+                                std::to_string(nn));
+  const int s = n / m;
+  std::vector<double> out(static_cast<std::size_t>(m) * m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      out[static_cast<std::size_t>(i) * m + j] = f[static_cast<std::size_t>(i) * s * n + static_cast<std::size_t>(j) * s];
+  return out;
+}
+
 PeriodicInterpolant::PeriodicInterpolant(std::span<const double> f, int n, double L, double x0, double y0)
     : n_(n), L_(L), x0_(x0), y0_(y0) {
   if (!(std::isfinite(L) && L > 0)) throw std::invalid_argument("PeriodicInterpolant: L must be > 0");

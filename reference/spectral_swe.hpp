@@ -179,6 +179,11 @@ class SpectralSwe {
 // resample(resample(f, n, 2n), 2n, n) == f to round-off and real data stay real.
 std::vector<double> resample_periodic(std::span<const double> f, int n, int m);
 
+// Point values at the nodes of an m x m grid when m divides n (every (n/m)-th node in each
+// direction): exact, no interpolation. Use this, not resample_periodic, to compare point values
+// on a coarser grid (resample_periodic low-passes when m < n). Throws std::invalid_argument.
+std::vector<double> subsample_periodic(std::span<const double> f, int n, int m);
+
 // The trigonometric interpolant of an n x n field (n even, symmetric Nyquist treatment), for
 // evaluation at arbitrary points by direct Fourier sum (O(n^2) a point; fine for a few points).
 class PeriodicInterpolant {

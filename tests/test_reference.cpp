@@ -364,6 +364,9 @@ TEST(Reference, ResampleAndInterpolate) {
   for (double& x : w) x = U(gen);
   const auto back = resample_periodic(resample_periodic(w, n, 2 * n), 2 * n, n);
   EXPECT_LT(max_abs_diff(back, w), 1e-14);
+  const auto s4 = subsample_periodic(v, n, 4);  // nodes 0, 4, 8, 12 of each direction
+  EXPECT_EQ(s4[1 * 4 + 2], v[4 * n + 8]);
+  EXPECT_THROW(subsample_periodic(v, n, 6), std::invalid_argument);
   const PeriodicInterpolant P(v, n, L, x0, y0);
   for (int k = 0; k < 20; ++k) {
     const double x = 10 * U(gen), y = 10 * U(gen);  // anywhere: periodic
