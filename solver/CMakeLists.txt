@@ -8,6 +8,8 @@ add_library(kelvin_solver
   integrators.cpp
   loops.cpp
   diagnostics.cpp
+  stability.cpp
+  interrupt.cpp
   pv.cpp
   initial.cpp
   run.cpp
@@ -15,7 +17,11 @@ add_library(kelvin_solver
   run_output.cpp
   provenance.cpp
   atomic_file.cpp
+  snapshot_io.cpp
 )
+# Snapshots as NetCDF (issue 6): Debian's libnetcdf, found with pkg-config like FFTW. GLOBAL so
+# tests/test_snapshot_io can read the files back with the C API.
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET GLOBAL netcdf)
 target_include_directories(kelvin_solver PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(kelvin_solver PUBLIC PkgConfig::FFTW3 Eigen3::Eigen nlohmann_json::nlohmann_json
-                      PRIVATE tomlplusplus::tomlplusplus)
+                      PRIVATE tomlplusplus::tomlplusplus PkgConfig::NETCDF)

@@ -71,6 +71,7 @@ struct RunConfig {
   std::vector<RingSpec> rings;
   std::string integrator = "strang";
   double dt = 0.01;                 // [time]
+  bool allow_unstable = false;      // run even above the linear stability bound (stability.hpp)
   std::vector<double> output_times; // [time], increasing, each a whole number of steps
   int diagnostics_every = 1;        // steps between rows of diagnostics.csv
   bool pv = true;                   // PV diagnostics at t = 0 and the output times

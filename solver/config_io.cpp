@@ -12,6 +12,7 @@
 // rules. The first problem found is thrown as a ConfigError; nothing is half-applied.
 #include "solver/config_io.hpp"
 #include "solver/integrators.hpp"
+#include "solver/stability.hpp"
 
 #include <algorithm>
 #include <array>
@@ -422,9 +423,14 @@ const std::vector<Key>& schema() {
        [](RunConfig& c, const Value& v) { c.integrator = v.str; },
        [](const RunConfig& c) -> nlohmann::json { return c.integrator; }},
       {"time", "dt", Type::real, "0.01", "time", gt(0), {},
-       "Time step.",
+       "Time step; refused above the linear stability bound of the method and integrator (solver/stability.hpp), "
+       "with a warning above half of it.",
        [](RunConfig& c, const Value& v) { c.dt = v.real; },
        [](const RunConfig& c) -> nlohmann::json { return c.dt; }},
+      {"time", "allow_unstable", Type::boolean, "false", "-", any(), {},
+       "Run even when time.dt is above the linear stability bound (for stability experiments).",
+       [](RunConfig& c, const Value& v) { c.allow_unstable = v.boolean; },
+       [](const RunConfig& c) -> nlohmann::json { return c.allow_unstable; }},
 
       {"output", "revolutions", Type::real_list, "none (give revolutions or times)", "revolutions (4*pi/f0)",
        gt(0), {},
@@ -1011,6 +1017,7 @@ void resolve(Walk& w, const Reader& rd) {
 // nlohmann::json object -> toml::table (null members dropped), for validate_config.
 void json_into(toml::array& a, const nlohmann::json& v);
 void json_into(toml::table& t, const std::string& k, const nlohmann::json& v) {
+  if (v.is_array() && v.empty()) return;  // an empty list means the key's default (none)
   if (v.is_object()) {
     toml::table sub;
     for (auto it = v.begin(); it != v.end(); ++it) json_into(sub, it.key(), it.value());
@@ -1179,6 +1186,11 @@ RunConfig parse_config(std::string_view toml_text, std::string_view source_name,
   Reader rd(src);
   Walk w = walk(root, rd);
   resolve(w, rd);
+  try {
+    check_time_step(w.cfg);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(src + ": " + e.what());
+  }
   return w.cfg;
 }
 
@@ -1188,6 +1200,11 @@ void validate_config(const RunConfig& cfg) {
   Reader rd("configuration", "");
   Walk w = walk(root, rd);
   resolve(w, rd);
+  try {
+    check_time_step(cfg);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(std::string("configuration: ") + e.what());
+  }
 }
 
 RunConfig load_config(const std::filesystem::path& file, const std::vector<std::string>& overrides) {

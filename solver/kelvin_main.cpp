@@ -6,10 +6,14 @@
 //       atomically, and print a summary table. A bad configuration writes nothing.
 //   kelvin keys
 //       Print the documentation of every case-file key (Markdown).
+//   kelvin reference --out DIR [--n 256] [--alpha-dx A] [--revolutions 3,6] [--m 64]
+//       The Eulerian pseudo-spectral reference solution of the two-vortex case (reference/).
 //   kelvin study SPEC --out DIR [--size smoke] [--list | --count | --case I | --merge] [--gate]
 //       Run a study (studies/study_cli.hpp): cases, resumable records, tables, the gate.
 //
-// Exit codes: 0 success; 1 the run or the writing failed; 2 bad command line or configuration.
+// Exit codes: 0 success; 1 the run or the writing failed (a run that stopped early on a numerical
+// fault still writes what it has, marked incomplete); 2 bad command line or configuration;
+// 128 + N when signal N (SIGINT, SIGTERM) stopped it.
 // Example: kelvin run studies/two_vortex.toml --out out/two_vortex --set output.revolutions=[3]
 
 #include <cstdio>
@@ -24,7 +28,10 @@
 
 #include "solver/config_io.hpp"
 #include "solver/progress.hpp"
+#include "solver/interrupt.hpp"
 #include "solver/provenance.hpp"
+#include "solver/stability.hpp"
+#include "reference/reference_cli.hpp"
 #include "studies/study_cli.hpp"
 #include "solver/run.hpp"
 #include "solver/run_output.hpp"
@@ -61,6 +68,7 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
     }
   }
   const kelvin::Provenance prov = kelvin::collect_provenance(args);
+  if (const std::string w = kelvin::check_time_step(cfg); !w.empty() && !quiet) std::cerr << "kelvin: " << w << "\n";
 
   // 2. The run.
   kelvin::RunRecord rec;
@@ -82,6 +90,11 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
     error(std::string("writing outputs failed: ") + e.what());
     return exit_failure;
   }
+  if (!rec.complete) {
+    error("the run stopped early: " + rec.failure + "; the diagnostics up to then are in " + out_dir +
+          " (summary.json says complete: false)");
+    return rec.signal != 0 ? 128 + rec.signal : exit_failure;
+  }
   if (!quiet) {
     std::cout << kelvin::format_summary_table(rec) << "\nwrote " << (fs::path(out_dir) / "").string()
               << "{diagnostics.csv, circulation.csv, loops.csv, summary.json"
@@ -92,13 +105,15 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
 
 int real_main(int argc, char** argv) {
   std::vector<std::string> args(argv, argv + argc);
+  // `kelvin reference ...` has its own option parser (reference/reference_cli.hpp).
+  if (argc > 1 && argv[1] == std::string("reference")) return kelvin::reference::reference_main(argc - 1, argv + 1);
 
   CLI::App app{"kelvin: particle methods (SPH, HPM) on the rotating shallow-water equations, checked against "
                "Kelvin's circulation theorem.",
                "kelvin"};
   app.require_subcommand(1);
   app.footer("Exit codes: 0 success, 1 run or write failure, 2 bad command line or configuration.\n"
-             "See `kelvin keys` for every case-file key.");
+             "See `kelvin keys` for every case-file key; `kelvin reference --help` for the Eulerian reference.");
 
   std::string config_path, out_dir;
   std::vector<std::string> sets;
@@ -114,6 +129,9 @@ int real_main(int argc, char** argv) {
   run->add_flag("-q,--quiet", quiet, "No progress line and no summary table");
 
   app.add_subcommand("keys", "Print the documentation of every case-file key (Markdown).");
+  // Listed for --help only: `kelvin reference` is dispatched above, before this parser runs.
+  app.add_subcommand("reference", "Compute the Eulerian pseudo-spectral reference solution (see kelvin reference --help).")
+      ->allow_extras();
   kelvin::study::StudyCommand study_cmd;
   kelvin::study::add_study_subcommand(app, study_cmd);
 
@@ -142,6 +160,7 @@ int real_main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  kelvin::install_interrupt_handlers();
   try {
     return real_main(argc, argv);
   } catch (const std::exception& e) {

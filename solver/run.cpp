@@ -11,6 +11,7 @@
 #include "solver/hpm/hpm_model.hpp"
 #include "solver/initial.hpp"
 #include "solver/integrators.hpp"
+#include "solver/interrupt.hpp"
 #include "solver/loops.hpp"
 #include "solver/sph/sph_model.hpp"
 
@@ -76,7 +77,7 @@ RunRecord run_case(const RunConfig& cfg, const ProgressFn& progress) {
               (q.energy - q0.energy) / rec.available_energy, q.px, q.py, q.angular};
     if (!std::isfinite(q.energy)) {
       std::ostringstream os;
-      os << "the state became non-finite (energy " << q.energy << ") at t = " << t;
+      os << "the state became non-finite (energy " << q.energy << ")";
       throw std::runtime_error(os.str());
     }
     rec.max_energy_rel_error = std::max(rec.max_energy_rel_error, std::abs(d.energy_rel_error));
@@ -119,22 +120,39 @@ RunRecord run_case(const RunConfig& cfg, const ProgressFn& progress) {
 
   const auto start = std::chrono::steady_clock::now();
   std::size_t next_out = 0;
-  for (long step = 1; step <= n_steps; ++step) {
-    integ.step(sys, cfg.dt);
-    const double t = static_cast<double>(step) * cfg.dt;
-    const bool is_out = next_out < out_steps.size() && step == out_steps[next_out];
-    if (step % cfg.diagnostics_every == 0 || is_out) diag_row(t);
-    if (is_out) {
-      sample_loops(cfg, tr, t, rec.resolution_length, &C0, rec, nullptr);
-      if (pv) rec.pv.push_back(pv->sample(t, p, tr));
-      if (snap) take_snapshot(t);
-      ++next_out;
+  long step = 1;
+  try {
+    for (; step <= n_steps; ++step) {
+      if (interrupt_requested()) {
+        rec.signal = interrupt_signal();
+        std::ostringstream os;
+        os << "interrupted by signal " << rec.signal << " before step " << step << " (t = " << (step - 1) * cfg.dt
+           << ")";
+        rec.failure = os.str();
+        break;
+      }
+      integ.step(sys, cfg.dt);
+      const double t = static_cast<double>(step) * cfg.dt;
+      const bool is_out = next_out < out_steps.size() && step == out_steps[next_out];
+      if (step % cfg.diagnostics_every == 0 || is_out) diag_row(t);
+      if (is_out) {
+        sample_loops(cfg, tr, t, rec.resolution_length, &C0, rec, nullptr);
+        if (pv) rec.pv.push_back(pv->sample(t, p, tr));
+        if (snap) take_snapshot(t);
+        ++next_out;
+      }
+      if (progress) progress(step, n_steps, t);
     }
-    if (progress) progress(step, n_steps, t);
+  } catch (const std::exception& e) {
+    // A numerical fault: keep what was recorded up to the last good step.
+    std::ostringstream os;
+    os << "numerical fault at step " << step << " (t = " << step * cfg.dt << "): " << e.what();
+    rec.failure = os.str();
   }
+  rec.complete = rec.failure.empty();
+  rec.steps = rec.complete ? n_steps : step - 1;
   rec.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  rec.steps = n_steps;
-  rec.steps_per_second = rec.wall_seconds > 0 ? n_steps / rec.wall_seconds : 0.0;
+  rec.steps_per_second = rec.wall_seconds > 0 ? rec.steps / rec.wall_seconds : 0.0;
   return rec;
 }
 

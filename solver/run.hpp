@@ -50,7 +50,10 @@ struct RunRecord {
   double max_energy_rel_error = 0;         // max over sampled times of |H(t) - H(0)| / available
   double resolution_length = 0;
   std::size_t n_particles = 0, n_tracers = 0;
-  long steps = 0;
+  long steps = 0;                          // steps taken (all of them when complete)
+  bool complete = true;                    // false: the run stopped early (fault or signal)
+  std::string failure;                     // why, naming the step and time
+  int signal = 0;                          // the signal that stopped it, or 0
   double wall_seconds = 0;
   double steps_per_second = 0;
 };
@@ -59,6 +62,9 @@ struct RunRecord {
 using ProgressFn = std::function<void(long, long, double)>;
 
 // Validates nothing: the caller passes a configuration accepted by validate_config().
+// A numerical fault (non-finite state, an unusable depth) or an interrupt request
+// (solver/interrupt.hpp) ends the run early: the record then holds the diagnostics up to the
+// last good step, complete = false and the reason; nothing is thrown for those.
 RunRecord run_case(const RunConfig& cfg, const ProgressFn& progress = {});
 
 }  // namespace kelvin

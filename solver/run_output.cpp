@@ -1,5 +1,6 @@
 // Run outputs: CSV time series, circulation and loop tables, summary.json, and the summary table.
 #include "solver/run_output.hpp"
+#include "solver/stability.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,6 +14,7 @@
 
 #include "solver/atomic_file.hpp"
 #include "solver/config_io.hpp"
+#include "solver/snapshot_io.hpp"
 
 namespace kelvin {
 namespace {
@@ -148,7 +150,12 @@ nlohmann::json summary_json(const RunRecord& rec, const Provenance& prov) {
       {"wall_seconds", rec.wall_seconds},
       {"steps_per_second", rec.steps_per_second},
       {"resolution_length", rec.resolution_length},
+      {"complete", rec.complete},
+      {"failure", rec.failure},
+      {"signal", rec.signal},
   };
+  const StabilityBound sb = stability_bound(rec.config);
+  j["stability"] = {{"omega_max", sb.omega_max}, {"dt_max", sb.dt_max}, {"detail", sb.detail}};
   if (!rec.pv.empty()) {
     auto pv = nlohmann::json::array();
     for (const auto& p : rec.pv) {
@@ -193,7 +200,18 @@ RunOutputs render_run_outputs(const RunRecord& rec, const Provenance& prov) {
 
 void write_run_outputs(const std::filesystem::path& dir, const RunRecord& rec, const Provenance& prov) {
   RunOutputs o = render_run_outputs(rec, prov);
+  // Snapshots (output.snapshots): DIR/snapshots/<stem>.nc and the gnuplot text files, rendered
+  // here too, so a failure to render leaves nothing behind.
+  std::vector<std::pair<std::string, std::string>> snapshot_files;
+  if (!rec.snapshots.empty()) {
+    const SnapshotMeta meta = make_snapshot_meta(rec.config, prov);
+    for (const auto& s : rec.snapshots)
+      for (auto& f : render_snapshot_files(s, meta)) snapshot_files.push_back(std::move(f));
+  }
   const bool created = ensure_directory(dir);
+  const std::filesystem::path snap_dir = dir / "snapshots";
+  bool snap_created = false;
+  std::size_t snaps_written = 0;
   try {
     std::vector<std::pair<std::string, std::string>> files = {{"diagnostics.csv", std::move(o.diagnostics_csv)},
                                                                {"circulation.csv", std::move(o.circulation_csv)},
@@ -203,10 +221,18 @@ void write_run_outputs(const std::filesystem::path& dir, const RunRecord& rec, c
       files.emplace_back("pv.csv", std::move(o.pv_csv));
       files.emplace_back("pv_loops.csv", std::move(o.pv_loops_csv));
     }
+    // The snapshots first: once summary.json is there, so is every snapshot of the run.
+    if (!snapshot_files.empty()) {
+      snap_created = ensure_directory(snap_dir);
+      write_files_atomic(snap_dir, snapshot_files);
+      snaps_written = snapshot_files.size();
+    }
     write_files_atomic(dir, files);
   } catch (...) {
     std::error_code ec;
-    if (created) std::filesystem::remove(dir, ec);  // only if still empty
+    for (std::size_t k = 0; k < snaps_written; ++k) std::filesystem::remove(snap_dir / snapshot_files[k].first, ec);
+    if (snap_created) std::filesystem::remove(snap_dir, ec);  // only if empty again
+    if (created) std::filesystem::remove(dir, ec);             // only if still empty
     throw;
   }
 }

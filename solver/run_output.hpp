@@ -35,7 +35,8 @@ RunOutputs render_run_outputs(const RunRecord& rec, const Provenance& prov);
 // summary.json: provenance, config_hash, config (resolved), available_energy,
 // max_energy_rel_error, e_M (one object per ring, M and output time t > 0:
 // {t, revolutions, ring, M, circulation, circulation0, rel_error}), n_particles, n_tracers,
-// steps, wall_seconds, steps_per_second, resolution_length, negative_controls. NaN -> null.
+// steps, wall_seconds, steps_per_second, resolution_length, negative_controls, complete /
+// failure / signal (a run stopped early is marked incomplete), stability. NaN -> null.
 nlohmann::json summary_json(const RunRecord& rec, const Provenance& prov);
 
 // Render, then create `dir` if absent, then write the four files atomically. On failure no

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <optional>
 
+#include "solver/interrupt.hpp"
 #include "solver/progress.hpp"
 #include "solver/provenance.hpp"
 #include "reference/reference_data.hpp"
@@ -119,8 +120,9 @@ int run_study_command(const StudyCommand& cmd) {
         }
       } catch (const std::exception& e) {
         progress.finish();
-        error("case " + std::to_string(c.index) + " (" + c.label + ") failed: " + e.what());
-        return exit_failure;
+        error("case " + std::to_string(c.index) + " (" + c.label + ") failed: " + e.what() +
+              "; the cases finished before it keep their records, a rerun resumes");
+        return interrupt_requested() ? 128 + interrupt_signal() : exit_failure;
       }
     }
     if (cmd.case_index >= 0) return exit_ok;

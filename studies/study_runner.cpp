@@ -306,6 +306,8 @@ CaseRecord run_or_load_case(const CaseSpec& c, const std::filesystem::path& work
     return *r;
   }
   const RunRecord rec = run_case(c.config, progress);
+  // An unfinished run leaves no record: the case stays "to run" and a rerun starts it again.
+  if (!rec.complete) throw std::runtime_error(rec.failure);
   CaseRecord r = make_case_record(c, rec, prov, ref);
   ensure_directory(work);
   write_file_atomic(work / (c.hash + ".json"), to_json(r).dump(1) + "\n");

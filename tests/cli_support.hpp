@@ -68,6 +68,18 @@ class KelvinCliTest : public ::testing::Test {
     return r;
   }
 
+  // Run an arbitrary shell command line (already quoted), capturing its output.
+  Result kelvin_raw(const std::string& command) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = command + " >" + shell_quote(out.string()) + " 2>" + shell_quote(err.string()) + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_file(out);
+    r.err = read_file(err);
+    return r;
+  }
+
   fs::path file(const std::string& name, const std::string& text) {
     const fs::path p = dir_ / name;
     write_text(p, text);

@@ -1,0 +1,93 @@
+// Linear stability bound of the time step; see stability.hpp.
+#include "solver/stability.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "solver/sph/kernels.hpp"
+
+namespace kelvin {
+
+namespace {
+
+// W^(k) = 2 pi int_0^R W(r) J0(k r) r dr by composite Simpson on 400 intervals of [0, R]
+// (the kernels are at least C^1 on their support, so this is accurate to ~1e-8 here).
+template <class K>
+double kernel_transform(double k, double hs) {
+  const double R = K::support() * hs;
+  const int n = 400;
+  const double h = R / n;
+  double s = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double r = i * h;
+    const double f = K::value(r, hs) * std::cyl_bessel_j(0.0, k * r) * r;
+    s += f * (i == 0 || i == n ? 1.0 : (i % 2 ? 4.0 : 2.0));
+  }
+  return 2 * std::numbers::pi * s * h / 3;
+}
+
+}  // namespace
+
+StabilityBound stability_bound(const RunConfig& cfg) {
+  const Physics& ph = cfg.physics;
+  const double f2 = ph.f0 * ph.f0, cH = ph.c0 * ph.H;
+  StabilityBound b;
+  std::ostringstream os;
+  os.precision(4);
+  double w2 = f2;
+  if (cfg.method == MethodKind::hpm) {
+    const double dx = ph.L / cfg.hpm.grid, alpha = cfg.hpm.alpha_dx * dx;
+    if (alpha > 0) {
+      w2 = f2 + cH / (alpha * alpha);
+      os << "HPM: omega_max^2 = f0^2 + c0 H / alpha^2, alpha = " << alpha;
+    } else {
+      const double k = std::sqrt(2.0) * std::numbers::pi / dx;
+      w2 = f2 + cH * k * k;
+      os << "HPM without smoothing: omega_max^2 = f0^2 + c0 H k^2 at the grid's Nyquist |k| = " << k;
+    }
+  } else {
+    const double dp = ph.L / cfg.n_side, hs = cfg.sph.h_factor * dp;
+    const double kmax = std::sqrt(2.0) * std::numbers::pi / dp;
+    double best = 0, kbest = 0;
+    sph::visit_kernel(cfg.sph.kernel, [&](auto kern) {
+      using K = decltype(kern);
+      for (int i = 1; i <= 400; ++i) {
+        const double k = kmax * i / 400;
+        const double v = k * k * kernel_transform<K>(k, hs);
+        if (v > best) { best = v; kbest = k; }
+      }
+      return 0;
+    });
+    w2 = f2 + cH * best;
+    os << "SPH: omega_max^2 = f0^2 + c0 H max_k k^2 W^(k), at |k| = " << kbest << " (hs = " << hs << ")";
+  }
+  b.omega_max = std::sqrt(w2);
+  double c = 2.0;  // leapfrog-like: Strang, Verlet
+  if (cfg.integrator == "rk4") c = 2 * std::sqrt(2.0);
+  if (cfg.integrator == "yoshida") c = 2.0 / (std::cbrt(2.0) / (2.0 - std::cbrt(2.0)));  // |w0| dt sub-step
+  b.dt_max = c / b.omega_max;
+  os << "; omega_max = " << b.omega_max << ", dt_max = " << b.dt_max << " for " << cfg.integrator;
+  b.detail = os.str();
+  return b;
+}
+
+std::string check_time_step(const RunConfig& cfg) {
+  const StabilityBound b = stability_bound(cfg);
+  std::ostringstream os;
+  os.precision(4);
+  if (cfg.dt > b.dt_max) {
+    os << "time.dt = " << cfg.dt << " is above the linear stability bound dt_max = " << b.dt_max << " (" << b.detail
+       << "); lower time.dt, or set time.allow_unstable = true to run anyway";
+    if (!cfg.allow_unstable) throw std::invalid_argument(os.str());
+    return "warning: " + os.str().substr(0, os.str().find("; lower")) + " (allowed by time.allow_unstable)";
+  }
+  if (cfg.dt > 0.5 * b.dt_max) {
+    os << "warning: time.dt = " << cfg.dt << " is above half the linear stability bound dt_max = " << b.dt_max
+       << " (" << b.detail << "); lattice and nonlinear effects may still make the run unstable";
+    return os.str();
+  }
+  return {};
+}
+
+}  // namespace kelvin
