@@ -38,12 +38,17 @@ set(KELVIN_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} -fno-math-errno")
 configure_file(solver/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/kelvin/build_info.hpp @ONLY)
 
 add_subdirectory(solver)
+add_subdirectory(reference)
 add_subdirectory(studies)
 
 # The one main(): every subcommand of `kelvin`.
 add_executable(kelvin solver/kelvin_main.cpp)
-target_link_libraries(kelvin PRIVATE kelvin_solver kelvin_study CLI11::CLI11)
+target_link_libraries(kelvin PRIVATE kelvin_solver kelvin_study kelvin_reference CLI11::CLI11)
 set_target_properties(kelvin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(KELVIN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(KELVIN_BUILD_TESTS)
   enable_testing()

@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 OUT   ?= out
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test gate reference study clean
+.PHONY: all deps configure build test gate reference study bench clean
 
 # The studies of reports/ (issue 3): `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
@@ -42,6 +42,19 @@ study: $(addprefix study-,$(STUDIES))
 study-%: build
 	$(MAKE) --no-print-directory -f studies/study.mk SPEC=studies/$*.toml OUT=reports/$* \
 	  WORK=$(BUILD)/study-cases/$* KELVIN=$(BUILD)/kelvin
+
+# Google Benchmark timing runs into reports/bench/: JSON per suite and README.md (medians,
+# spread, machine load, the targets of issue 5). About 2 minutes.
+BENCH_ARGS ?= --benchmark_repetitions=5 --benchmark_min_time=0.2
+bench: build
+	mkdir -p reports/bench
+	$(BUILD)/bench/bench_hpm $(BENCH_ARGS) --benchmark_out=reports/bench/.bench_hpm.json.tmp --benchmark_out_format=json
+	mv reports/bench/.bench_hpm.json.tmp reports/bench/bench_hpm.json
+	$(BUILD)/bench/bench_sph $(BENCH_ARGS) --benchmark_out=reports/bench/.bench_sph.json.tmp --benchmark_out_format=json
+	mv reports/bench/.bench_sph.json.tmp reports/bench/bench_sph.json
+	$(BUILD)/bench/bench_summary reports/bench/.README.md.tmp "$$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)" \
+	  reports/bench/bench_hpm.json reports/bench/bench_sph.json
+	mv reports/bench/.README.md.tmp reports/bench/README.md
 
 clean:
 	rm -rf $(BUILD)
