@@ -37,7 +37,9 @@ gate: build
 reference: build
 	$(BUILD)/kelvin run studies/two_vortex.toml --out $(OUT)/two_vortex
 
+# Every study, then reports/README.md (every table and figure, with what made it).
 study: $(addprefix study-,$(STUDIES))
+	$(BUILD)/kelvin report --reports reports
 
 study-%: build
 	$(MAKE) --no-print-directory -f studies/study.mk SPEC=studies/$*.toml OUT=reports/$* \

@@ -32,6 +32,7 @@
 #include "solver/provenance.hpp"
 #include "solver/stability.hpp"
 #include "reference/reference_cli.hpp"
+#include "studies/report.hpp"
 #include "studies/study_cli.hpp"
 #include "solver/run.hpp"
 #include "solver/run_output.hpp"
@@ -119,21 +120,29 @@ int real_main(int argc, char** argv) {
   std::vector<std::string> sets;
   bool quiet = false;
   CLI::App* run = app.add_subcommand("run", "Run a case file and write its diagnostics into --out DIR.");
-  run->add_option("config", config_path, "Case file (TOML), e.g. studies/two_vortex.toml")->required();
-  run->add_option("-o,--out", out_dir, "Output directory (created if absent; files replaced atomically)")->required();
+  run->add_option("config", config_path, "Case file (TOML), e.g. studies/two_vortex.toml (required, no default)")->required();
+  run->add_option("-o,--out", out_dir,
+                  "Output directory (required, no default; created if absent, files replaced atomically): "
+                  "diagnostics.csv, circulation.csv, loops.csv, summary.json, pv.csv, pv_loops.csv, and "
+                  "snapshots/snapshot_<revolutions>.nc plus gnuplot text files when output.snapshots is set")
+      ->required();
   run->add_option("--set", sets,
-                  "Override a case-file key before validation, as key=value with a TOML value, "
-                  "e.g. --set time.dt=0.005 --set output.revolutions=[3] --set method.name=sph; repeatable")
+                  "Override a case-file key before validation, as key=value with a TOML value in the key's unit "
+                  "(`kelvin keys` lists every key, its default and unit), e.g. --set time.dt=0.005 "
+                  "--set output.revolutions=[3] --set output.snapshots=[3] --set method.name=sph; repeatable "
+                  "(default: none)")
       ->allow_extra_args(false)
       ->type_name("KEY=VALUE");
-  run->add_flag("-q,--quiet", quiet, "No progress line and no summary table");
+  run->add_flag("-q,--quiet", quiet, "No progress line and no summary table (default: off)");
 
-  app.add_subcommand("keys", "Print the documentation of every case-file key (Markdown).");
+  app.add_subcommand("keys", "Print every case-file key with its type, default, unit and allowed range (Markdown).");
   // Listed for --help only: `kelvin reference` is dispatched above, before this parser runs.
   app.add_subcommand("reference", "Compute the Eulerian pseudo-spectral reference solution (see kelvin reference --help).")
       ->allow_extras();
   kelvin::study::StudyCommand study_cmd;
   kelvin::study::add_study_subcommand(app, study_cmd);
+  kelvin::study::ReportCommand report_cmd;
+  kelvin::study::add_report_subcommand(app, report_cmd);
 
   try {
     app.parse(argc, argv);
@@ -149,6 +158,10 @@ int real_main(int argc, char** argv) {
   if (app.got_subcommand("keys")) {
     std::cout << kelvin::config_keys_markdown();
     return exit_ok;
+  }
+  if (app.got_subcommand("report")) {
+    report_cmd.args = args;
+    return kelvin::study::run_report_command(report_cmd);
   }
   if (app.got_subcommand("study")) {
     study_cmd.args = args;

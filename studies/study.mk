@@ -27,5 +27,8 @@ $(CASES): case-%:
 	@$(KELVIN) study $(SPEC) --size $(SIZE) --out $(OUT) --work $(WORK) --case $* $(QUIET)
 
 # --gate: the tables are written either way, but an unexpected gate verdict fails the target.
+# Then the study's figures (gnuplot), when it has a script in studies/figures/.
+NAME := $(basename $(notdir $(SPEC)))
 merge: $(CASES)
 	@$(KELVIN) study $(SPEC) --size $(SIZE) --out $(OUT) --work $(WORK) --merge --gate
+	@if [ -f studies/figures/$(NAME).gp ]; then bash studies/figures/make_figures.sh $(OUT) $(NAME); fi

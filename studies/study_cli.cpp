@@ -23,17 +23,22 @@ void error(const std::string& m) { std::cerr << "kelvin: error: " << m << std::e
 CLI::App* add_study_subcommand(CLI::App& app, StudyCommand& cmd) {
   CLI::App* s = app.add_subcommand(
       "study", "Run a study: refine M, N or dt over independent cases, fit orders, write tables into --out DIR.");
-  s->add_option("spec", cmd.spec, "Study file (TOML), e.g. studies/circulation.toml")->required();
-  s->add_option("-o,--out", cmd.out, "Output directory for the tables (default: none; required to run or merge)");
-  s->add_option("--work", cmd.work, "Folder of case records (default: OUT/cases)");
-  s->add_option("--size", cmd.size, "report (default) or smoke (the study's [smoke] table)")
-      ->check(CLI::IsMember({"report", "smoke"}));
-  s->add_flag("--list", cmd.list, "List the cases and whether each has a record");
-  s->add_flag("--count", cmd.count, "Print the number of cases");
-  s->add_option("--case", cmd.case_index, "Run only case I (0-based), storing its record");
-  s->add_flag("--merge", cmd.merge, "Only fit and write the tables from stored records");
-  s->add_flag("--gate", cmd.gate, "Exit with status 3 if any gate verdict is not as expected");
-  s->add_flag("-q,--quiet", cmd.quiet, "No progress line and no summary");
+  s->add_option("spec", cmd.spec, "Study file (TOML), e.g. studies/circulation.toml (required, no default)")->required();
+  s->add_option("-o,--out", cmd.out,
+                "Output directory for the tables, report.md, plot data and (with a gate) gate.md / gate.json "
+                "(default: none; required to run or merge)");
+  s->add_option("--work", cmd.work, "Folder of the case records, one <config hash>.json per case (default: OUT/cases)");
+  s->add_option("--size", cmd.size, "report, or smoke: the study's [smoke] table (smaller axes and end times)")
+      ->check(CLI::IsMember({"report", "smoke"}))
+      ->capture_default_str();
+  s->add_flag("--list", cmd.list, "List the cases (index, hash, done / to run, label) and exit (default: off)");
+  s->add_flag("--count", cmd.count, "Print the number of cases and exit (default: off)");
+  s->add_option("--case", cmd.case_index,
+                "Run only case I (a 0-based case index, as --list shows), storing its record (default: every case)")
+      ->type_name("I");
+  s->add_flag("--merge", cmd.merge, "Only fit and write the tables from the stored records (default: off)");
+  s->add_flag("--gate", cmd.gate, "Exit with status 3 if any gate verdict is not as expected (default: off)");
+  s->add_flag("-q,--quiet", cmd.quiet, "No progress line and no summary (default: off)");
   s->footer("Exit codes: 0 ok, 1 run or write failure, 2 bad command line or study file, 3 gate failed.");
   return s;
 }
@@ -143,7 +148,7 @@ int run_study_command(const StudyCommand& cmd) {
     return exit_failure;
   }
   try {
-    const auto names = write_study_outputs(cmd.out, spec, result, prov);
+    const auto names = write_study_outputs(cmd.out, spec, result, prov, work);
     if (!cmd.quiet) {
       std::string list;
       for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;

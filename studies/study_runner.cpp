@@ -15,6 +15,7 @@
 
 #include "solver/atomic_file.hpp"
 #include "solver/config_io.hpp"
+#include "solver/snapshot_io.hpp"
 #include "solver/integrators.hpp"
 #include "reference/reference_data.hpp"
 #include "studies/convergence_writers.hpp"
@@ -310,6 +311,14 @@ CaseRecord run_or_load_case(const CaseSpec& c, const std::filesystem::path& work
   if (!rec.complete) throw std::runtime_error(rec.failure);
   CaseRecord r = make_case_record(c, rec, prov, ref);
   ensure_directory(work);
+  // Snapshot text files (for the figures) beside the record, written before it, so a record
+  // never exists without its snapshots.
+  if (!rec.snapshots.empty()) {
+    const auto dir = work / (c.hash + ".snapshots");
+    ensure_directory(dir);
+    const SnapshotMeta meta = make_snapshot_meta(rec.config, prov);
+    for (const Snapshot& snap : rec.snapshots) write_files_atomic(dir, render_snapshot_text(snap, meta));
+  }
   write_file_atomic(work / (c.hash + ".json"), to_json(r).dump(1) + "\n");
   if (computed) *computed = true;
   return r;
@@ -582,7 +591,9 @@ nlohmann::json gate_json(const StudySpec& spec, const StudyResult& r) {
 }  // namespace
 
 std::vector<std::string> write_study_outputs(const std::filesystem::path& out, const StudySpec& spec,
-                                             const StudyResult& result, const Provenance& prov) {
+                                             const StudyResult& result, const Provenance& prov,
+                                             const std::filesystem::path& work) {
+  bool copied_snapshots = false;
   std::string prov_lines;
   for (const auto& [k, v] : result.table.provenance()) prov_lines += "# " + k + ": " + v + "\n";
   std::vector<std::pair<std::string, std::string>> files;
@@ -620,8 +631,30 @@ std::vector<std::string> write_study_outputs(const std::filesystem::path& out, c
   files.emplace_back("report.md", report);
   ensure_directory(out);
   write_files_atomic(out, files);
+  // Snapshot text files of the cases (figures): <work>/<hash>.snapshots/* -> <out>/snapshots/<label>/.
+  for (std::size_t i = 0; i < result.records.size(); ++i) {
+    const auto src = work / (result.records[i].hash + ".snapshots");
+    std::error_code ec;
+    if (!std::filesystem::is_directory(src, ec)) continue;
+    std::string label = result.records[i].label.empty() ? spec.name : result.records[i].label;
+    for (char& ch : label)
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_' && ch != '.') ch = '_';
+    std::vector<std::pair<std::string, std::string>> snaps;
+    for (const auto& e : std::filesystem::directory_iterator(src))
+      if (e.is_regular_file()) {
+        std::ifstream in(e.path(), std::ios::binary);
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        snaps.emplace_back(e.path().filename().string(), ss.str());
+      }
+    const auto dst = out / "snapshots" / (result.records.size() == 1 ? std::string() : label);
+    std::filesystem::create_directories(dst);
+    write_files_atomic(dst, snaps);
+    copied_snapshots = true;
+  }
   std::vector<std::string> names;
   for (const auto& [n, c] : files) names.push_back(n);
+  if (copied_snapshots) names.push_back("snapshots/");
   return names;
 }
 

@@ -102,7 +102,10 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
 // Render and write every report file of the study into `out` (atomically, all or none):
 // errors.csv, fits.csv, cases.csv, convergence.{md,tex,json}, gate.{md,json} (with a gate),
 // and report.md.
+// With `work`, the cases' snapshot text files are copied into out/snapshots/ (one folder per
+// case label when the study has several cases).
 std::vector<std::string> write_study_outputs(const std::filesystem::path& out, const StudySpec& spec,
-                                             const StudyResult& result, const Provenance& prov);
+                                             const StudyResult& result, const Provenance& prov,
+                                             const std::filesystem::path& work = {});
 
 }  // namespace kelvin::study

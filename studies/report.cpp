@@ -1,0 +1,551 @@
+// `kelvin report`: reports/README.md from the study folders. See report.hpp.
+#include "studies/report.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "solver/atomic_file.hpp"
+
+namespace kelvin::study {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int exit_ok = 0, exit_failure = 1, exit_usage = 2;
+void error(const std::string& m) { std::cerr << "kelvin: error: " << m << std::endl; }
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string fmt(const char* f, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, x);
+  return buf;
+}
+
+// A JSON number, or NaN for null / absent.
+double number(const json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return NAN;
+  return j[key].get<double>();
+}
+std::string text(const json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_string()) return "";
+  return j[key].get<std::string>();
+}
+
+std::string trev_text(double T) {
+  if (std::isnan(T)) return "the whole run";
+  return "T = " + fmt("%g", T) + (T == 1 ? " revolution" : " revolutions");
+}
+
+// Markdown table cell: no newlines, pipes escaped.
+std::string cell(std::string s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\n' || c == '\r') out += ' ';
+    else if (c == '|') out += "\\|";
+    else out += c;
+  }
+  return out;
+}
+
+// Rows of a CSV file after its '#' lines: the header, then the records (RFC 4180 quoting).
+std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read_text(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> f(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (quoted) {
+        if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') f.back() += '"', ++i;
+        else if (c == '"') quoted = false;
+        else f.back() += c;
+      } else if (c == '"') quoted = true;
+      else if (c == ',') f.emplace_back();
+      else f.back() += c;
+    }
+    rows.push_back(std::move(f));
+  }
+  return rows;
+}
+
+// One study folder, as read.
+struct Figure {
+  std::string file, caption;
+};
+struct Study {
+  std::string name;  // folder name
+  json conv;         // convergence.json
+  json gate;         // gate.json, or null
+  std::vector<std::vector<std::string>> cases;  // cases.csv (header first), or empty
+  std::vector<Figure> figures;
+  std::string figures_time;  // figures.txt, or empty
+  std::string report_md;     // report.md, or empty
+  std::vector<std::string> files;  // the study's files, for links
+  double compute_seconds = NAN;
+};
+
+const std::vector<std::string>& preferred_order() {
+  static const std::vector<std::string> o = {"circulation", "energy", "schemes", "controls"};
+  return o;
+}
+
+Study read_study(const fs::path& dir, std::vector<std::string>* notes) {
+  Study s;
+  s.name = dir.filename().string();
+  try {
+    s.conv = json::parse(read_text(dir / "convergence.json"));
+  } catch (const json::exception& e) {
+    throw std::runtime_error((dir / "convergence.json").string() + ": " + e.what());
+  }
+  if (fs::is_regular_file(dir / "gate.json")) {
+    try {
+      s.gate = json::parse(read_text(dir / "gate.json"));
+    } catch (const json::exception& e) {
+      throw std::runtime_error((dir / "gate.json").string() + ": " + e.what());
+    }
+  }
+  if (fs::is_regular_file(dir / "cases.csv")) {
+    s.cases = read_csv(dir / "cases.csv");
+    if (!s.cases.empty()) {
+      const auto& h = s.cases.front();
+      const auto it = std::find(h.begin(), h.end(), "wall_seconds");
+      if (it != h.end()) {
+        const std::size_t c = static_cast<std::size_t>(it - h.begin());
+        double sum = 0;
+        for (std::size_t r = 1; r < s.cases.size(); ++r)
+          if (c < s.cases[r].size()) sum += std::atof(s.cases[r][c].c_str());
+        s.compute_seconds = sum;
+      }
+    }
+  } else if (notes) {
+    notes->push_back(s.name + ": no cases.csv");
+  }
+  std::vector<std::string> pngs;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const std::string n = e.path().filename().string();
+    if (n.empty() || n[0] == '.') continue;  // temporaries
+    if (e.path().extension() == ".png") pngs.push_back(n);
+    s.files.push_back(n);
+  }
+  std::sort(pngs.begin(), pngs.end());
+  std::sort(s.files.begin(), s.files.end());
+  for (const auto& p : pngs) {
+    Figure f{p, ""};
+    const fs::path cap = dir / (fs::path(p).stem().string() + ".txt");
+    if (fs::is_regular_file(cap)) {
+      f.caption = read_text(cap);
+      while (!f.caption.empty() && (f.caption.back() == '\n' || f.caption.back() == '\r')) f.caption.pop_back();
+    } else if (notes) {
+      notes->push_back(s.name + "/" + p + ": no caption file " + cap.filename().string());
+    }
+    s.figures.push_back(std::move(f));
+  }
+  if (fs::is_regular_file(dir / "figures.txt")) {
+    s.figures_time = read_text(dir / "figures.txt");
+    while (!s.figures_time.empty() && s.figures_time.back() == '\n') s.figures_time.pop_back();
+  }
+  if (s.figures.empty() && notes) notes->push_back(s.name + ": no figures (run studies/figures/make_figures.sh)");
+  if (fs::is_regular_file(dir / "report.md")) s.report_md = read_text(dir / "report.md");
+  return s;
+}
+
+// "order 2.000 (95% CI [1.999, 2.000], 6 of 6 levels)" or "not asymptotic (...)".
+std::string fit_phrase(const json& series) {
+  const json& fit = series.contains("fit") ? series["fit"] : json();
+  const std::string status = text(fit, "status");
+  const double n_used = number(fit, "n_used"), n_dropped = number(fit, "n_dropped");
+  std::string levels;
+  if (!std::isnan(n_used) && !std::isnan(n_dropped))
+    levels = fmt("%.0f", n_used) + " of " + fmt("%.0f", n_used + n_dropped) + " levels used";
+  const double p = number(fit, "order");
+  if (status != "asymptotic" || std::isnan(p)) {
+    std::string why = text(fit, "note");
+    return "not asymptotic" + std::string(why.empty() ? "" : " (" + why + ")");
+  }
+  return "order " + fmt("%.3f", p) + " (95% CI [" + fmt("%.3f", number(fit, "ci_low")) + ", " +
+         fmt("%.3f", number(fit, "ci_high")) + "], " + levels + ")";
+}
+
+std::string expected_phrase(const json& series) {
+  const double p = number(series, "p_expected"), tol = number(series, "p_tolerance");
+  if (std::isnan(p)) return "";
+  return fmt("%g", p) + (std::isnan(tol) ? "" : " ± " + fmt("%g", tol));
+}
+
+std::string series_name(const json& series) {
+  const std::string v = text(series, "variant");
+  return text(series, "quantity") + (v.empty() ? "" : " [" + v + "]") + " in " + text(series, "axis");
+}
+
+// The numbers paragraph: per (quantity, variant, axis) the fits at each output time.
+std::string numbers_paragraph(const Study& s) {
+  std::string out;
+  const json& series = s.conv.contains("series") ? s.conv["series"] : json::array();
+  std::vector<std::string> keys;
+  std::map<std::string, std::vector<const json*>> by_key;
+  for (const auto& sr : series) {
+    const std::string k = series_name(sr);
+    if (!by_key.count(k)) keys.push_back(k);
+    by_key[k].push_back(&sr);
+  }
+  if (!keys.empty()) out += "Fitted orders (least squares over the asymptotic levels; `fits.csv`):\n\n";
+  for (const auto& k : keys) {
+    const auto& list = by_key[k];
+    std::string line = "- " + k + ": ";
+    int outside = 0;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const json& sr = *list[i];
+      line += (i > 0 ? "; " : "") + std::string("at ") + trev_text(number(sr, "t_revolutions")) + " " + fit_phrase(sr);
+      const json& fit = sr.contains("fit") ? sr["fit"] : json();
+      if (fit.contains("within_expected") && fit["within_expected"].is_boolean() && !fit["within_expected"].get<bool>() &&
+          text(fit, "status") == "asymptotic")
+        ++outside;
+    }
+    const std::string ex = expected_phrase(*list.front());
+    if (!ex.empty()) {
+      line += "; expected " + ex;
+      if (outside > 0) line += fmt(" (the CI of %.0f fit", outside) + (outside > 1 ? "s" : "") + " reaches outside it)";
+    }
+    out += line + ".\n";
+  }
+  if (!s.gate.is_null()) {
+    out += "\nGate (" + text(s.gate, "quantity") + " in " + text(s.gate, "axis") + " at " +
+           trev_text(number(s.gate, "revolutions")) + "; an asymptotic fit whose 95% CI lies inside [" +
+           fmt("%g", number(s.gate, "low")) + ", " + fmt("%g", number(s.gate, "high")) + "] passes): ";
+    std::string v;
+    if (s.gate.contains("verdicts"))
+      for (const auto& g : s.gate["verdicts"]) {
+        const std::string name = text(g, "variant").empty() ? s.name : text(g, "variant");
+        const bool passed = g.value("passed", false), as_exp = g.value("as_expected", false);
+        v += (v.empty() ? "" : "; ") + name + " " + (passed ? "passes" : "fails") + " (expected " + text(g, "expect") +
+             (as_exp ? "" : ", NOT as expected") + ")";
+      }
+    out += v + ". " +
+           (s.gate.value("ok", false) ? "Every verdict is as expected." : "**Not every verdict is as expected.**") + "\n";
+  }
+  return out;
+}
+
+std::string fits_table(const Study& s) {
+  const json& series = s.conv.contains("series") ? s.conv["series"] : json::array();
+  if (series.empty()) return "";
+  std::string t = "| quantity | variant | axis | T [rev] | order | 95% CI | R² | used / dropped | status | expected | within |\n"
+                  "|:---|:---|:---|---:|---:|:---:|---:|---:|:---|:---|:---|\n";
+  for (const auto& sr : series) {
+    const json& fit = sr.contains("fit") ? sr["fit"] : json();
+    const bool asym = text(fit, "status") == "asymptotic" && !std::isnan(number(fit, "order"));
+    const double T = number(sr, "t_revolutions");
+    std::string within = "—";
+    if (asym && fit.contains("within_expected") && fit["within_expected"].is_boolean())
+      within = fit["within_expected"].get<bool>() ? "yes" : "no";
+    t += "| " + cell(text(sr, "quantity")) + " | " + cell(text(sr, "variant").empty() ? "—" : text(sr, "variant")) +
+         " | " + cell(text(sr, "axis")) + " | " + (std::isnan(T) ? "whole run" : fmt("%g", T)) + " | " +
+         (asym ? fmt("%.3f", number(fit, "order")) : "—") + " | " +
+         (asym ? "[" + fmt("%.3f", number(fit, "ci_low")) + ", " + fmt("%.3f", number(fit, "ci_high")) + "]" : "—") +
+         " | " + (asym ? fmt("%.6f", number(fit, "r2")) : "—") + " | " + fmt("%.0f", number(fit, "n_used")) + " / " +
+         fmt("%.0f", number(fit, "n_dropped")) + " | " + cell(asym ? "asymptotic" : "not asymptotic") + " | " +
+         cell(expected_phrase(sr).empty() ? "—" : expected_phrase(sr)) + " | " + within + " |\n";
+  }
+  return t;
+}
+
+std::string gate_table(const Study& s) {
+  if (s.gate.is_null() || !s.gate.contains("verdicts")) return "";
+  std::string t = "| variant | fit | gate | expected | verdict |\n|---|---|---|---|---|\n";
+  for (const auto& g : s.gate["verdicts"])
+    t += "| " + cell(text(g, "variant").empty() ? "—" : text(g, "variant")) + " | " + cell(text(g, "detail")) + " | " +
+         (g.value("passed", false) ? "pass" : "fail") + " | " + cell(text(g, "expect")) + " | " +
+         (g.value("as_expected", false) ? "as expected" : "**NOT as expected**") + " |\n";
+  return t;
+}
+
+std::string cases_table(const Study& s) {
+  if (s.cases.size() < 2) return "";
+  const auto& h = s.cases.front();
+  struct Col {
+    const char* key;
+    const char* title;
+    const char* f;  // printf format for numbers, nullptr for text
+  };
+  const Col cols[] = {{"index", "#", nullptr},
+                      {"label", "case", nullptr},
+                      {"steps", "steps", nullptr},
+                      {"wall_seconds", "wall [s]", "%.2f"},
+                      {"ns_per_particle_step", "ns per point-step", "%.1f"},
+                      {"max_energy_error", "max \\|dH\\|/avail", "%.3e"},
+                      {"energy_drift_per_rev", "drift /rev", "%.2e"},
+                      {"momentum_drift", "momentum drift", "%.2e"}};
+  std::vector<std::pair<const Col*, std::size_t>> have;
+  for (const auto& c : cols) {
+    const auto it = std::find(h.begin(), h.end(), c.key);
+    if (it != h.end()) have.emplace_back(&c, static_cast<std::size_t>(it - h.begin()));
+  }
+  if (have.empty()) return "";
+  std::string t = "|", sep = "|";
+  for (const auto& [c, i] : have) {
+    t += " " + std::string(c->title) + " |";
+    sep += c->f ? "---:|" : "---|";
+  }
+  t += "\n" + sep + "\n";
+  for (std::size_t r = 1; r < s.cases.size(); ++r) {
+    t += "|";
+    for (const auto& [c, i] : have) {
+      const std::string v = i < s.cases[r].size() ? s.cases[r][i] : "";
+      std::string shown = v;
+      if (c->f && !v.empty()) {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (end && *end == '\0') shown = fmt(c->f, x);
+      }
+      t += " " + cell(shown.empty() ? "—" : shown) + " |";
+    }
+    t += "\n";
+  }
+  return t;
+}
+
+// report.md without its title, description and Reproduce line, and without the convergence
+// part's own title, provenance list and notes (shown above the <details> block already);
+// headings moved down two levels.
+std::string report_body(const std::string& md) {
+  std::istringstream in(md);
+  std::string line, out;
+  bool started = false, skipping = false;
+  while (std::getline(in, line)) {
+    if (!started) {
+      if (line.rfind("## ", 0) != 0) continue;
+      started = true;
+    }
+    if (line.rfind("# ", 0) == 0) {  // a nested document's title: skip to its first real section
+      skipping = true;
+      continue;
+    }
+    if (skipping) {
+      if (line.rfind("## ", 0) != 0 || line == "## Provenance") continue;
+      skipping = false;
+    }
+    if (!line.empty() && line[0] == '#') line = "##" + line;
+    out += line + "\n";
+  }
+  return out;
+}
+
+std::string duration_text(double s) {
+  if (std::isnan(s)) return "—";
+  if (s < 90) return fmt("%.1f s", s);
+  return fmt("%.1f min", s / 60);
+}
+
+std::string anchor_of(const std::string& name) {
+  std::string a;
+  for (char c : name) a += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? char(std::tolower(c)) : '-';
+  return a;
+}
+
+std::string headline(const Study& s) {
+  // With a gate: its verdict (the fit itself when there is one verdict); else the fitted
+  // orders at the last output time of each series.
+  if (!s.gate.is_null() && s.gate.contains("verdicts") && s.gate["verdicts"].is_array()) {
+    const auto& v = s.gate["verdicts"];
+    std::size_t n_ok = 0;
+    for (const auto& g : v) n_ok += g.value("as_expected", false) ? 1 : 0;
+    if (v.size() == 1)
+      return text(v[0], "detail") + " at " + trev_text(number(s.gate, "revolutions")) + "; gate " +
+             (v[0].value("passed", false) ? "pass" : "fail") + (n_ok == 1 ? " as expected" : ", **NOT as expected**");
+    return "gate: " + std::to_string(n_ok) + " of " + std::to_string(v.size()) + " verdicts as expected" +
+           (n_ok == v.size() ? "" : " (**not all**)");
+  }
+  const json& series = s.conv.contains("series") ? s.conv["series"] : json::array();
+  std::string h;
+  std::set<std::string> seen;
+  for (auto it = series.rbegin(); it != series.rend(); ++it) {
+    const std::string k = series_name(*it);
+    if (!seen.insert(k).second) continue;
+    const json& fit = it->contains("fit") ? (*it)["fit"] : json();
+    const double p = number(fit, "order");
+    const std::string v = text(*it, "variant");
+    h = (v.empty() ? text(*it, "quantity") : v) + " " +
+        (text(fit, "status") == "asymptotic" && !std::isnan(p) ? fmt("%.2f", p) : std::string("n.a.")) +
+        (h.empty() ? "" : ", " + h);
+  }
+  return h.empty() ? "—" : "orders: " + h;
+}
+
+}  // namespace
+
+std::string render_reports_readme(const fs::path& reports_dir, const Provenance& prov, std::vector<std::string>* notes) {
+  std::error_code ec;
+  if (!fs::is_directory(reports_dir, ec)) throw std::runtime_error(reports_dir.string() + " is not a directory");
+  std::vector<fs::path> dirs;
+  for (const auto& e : fs::directory_iterator(reports_dir)) {
+    if (!e.is_directory()) continue;
+    if (fs::is_regular_file(e.path() / "convergence.json")) dirs.push_back(e.path());
+    else if (notes) notes->push_back(e.path().filename().string() + ": no convergence.json, not a study folder; skipped");
+  }
+  if (dirs.empty())
+    throw std::runtime_error(reports_dir.string() + " holds no study folder (<study>/convergence.json); run `make study`");
+  const auto& pref = preferred_order();
+  auto rank = [&](const fs::path& p) {
+    const auto it = std::find(pref.begin(), pref.end(), p.filename().string());
+    return it == pref.end() ? pref.size() : static_cast<std::size_t>(it - pref.begin());
+  };
+  std::sort(dirs.begin(), dirs.end(), [&](const fs::path& a, const fs::path& b) {
+    return rank(a) != rank(b) ? rank(a) < rank(b) : a.filename() < b.filename();
+  });
+  std::vector<Study> studies;
+  for (const auto& d : dirs) studies.push_back(read_study(d, notes));
+
+  std::string md = "# kelvin reports\n\n";
+  md += "<!-- Generated by `kelvin report` from the study folders beside this file; do not edit by hand. -->\n\n";
+  md += "Every table and figure of the studies in this folder, what each shows, the command that made it and the "
+        "provenance of its run. `make study` runs the studies, draws the figures (gnuplot, "
+        "`studies/figures/`) and regenerates this page; `kelvin report` alone regenerates only the page.\n\n";
+  double total = 0;
+  bool all_known = true;
+  md += "| study | what it measures | result | cases | compute time |\n|---|---|---|---:|---:|\n";
+  for (const auto& s : studies) {
+    const std::size_t n_cases = s.cases.size() > 1 ? s.cases.size() - 1 : 0;
+    md += "| [" + s.name + "](#" + anchor_of(s.name) + ") | " + cell(text(s.conv, "title")) + " | " + cell(headline(s)) +
+          " | " + std::to_string(n_cases) + " | " + duration_text(s.compute_seconds) + " |\n";
+    if (std::isnan(s.compute_seconds)) all_known = false;
+    else total += s.compute_seconds;
+  }
+  md += "\nCompute time: the sum of the cases' wall times (the time-stepping loops, one core each) as recorded in each "
+        "`cases.csv`; " +
+        std::string(all_known ? "all studies together: " + duration_text(total) : "some studies have no cases.csv") +
+        ". Cases reused from an earlier run count with their original time.\n";
+
+  int fig_no = 0;
+  for (const auto& s : studies) {
+    md += "\n## " + s.name + "\n\n";
+    const std::string title = text(s.conv, "title");
+    if (!title.empty()) md += "**" + title + "**\n\n";
+    if (s.conv.contains("notes") && s.conv["notes"].is_array())
+      for (const auto& n : s.conv["notes"])
+        if (n.is_string()) md += n.get<std::string>() + "\n\n";
+    md += numbers_paragraph(s) + "\n";
+
+    if (!s.figures.empty()) {
+      md += "### Figures\n\n";
+      for (const auto& f : s.figures) {
+        ++fig_no;
+        md += "![" + cell(fs::path(f.file).stem().string()) + "](" + s.name + "/" + f.file + ")\n\n";
+        md += "*Figure " + std::to_string(fig_no) + " (`" + s.name + "/" + f.file + "`).* " +
+              (f.caption.empty() ? std::string("(no caption file)") : f.caption) + "\n\n";
+      }
+      if (!s.figures_time.empty()) md += "Drawn by `studies/figures/" + s.name + ".gp`: " + s.figures_time + ".\n\n";
+    }
+    const std::string ft = fits_table(s);
+    if (!ft.empty()) md += "### Fitted orders\n\n" + ft + "\n";
+    const std::string gt = gate_table(s);
+    if (!gt.empty()) md += "### Gate\n\n" + gt + "\n";
+    const std::string ct = cases_table(s);
+    if (!ct.empty()) md += "### Cases\n\n" + ct + "\n";
+
+    md += "### How it was made\n\n";
+    const json& p = s.conv.contains("provenance") ? s.conv["provenance"] : json::object();
+    md += "`make study-" + s.name + "` (one `kelvin study --case` per case, then the merge); the merge that wrote "
+          "these tables:\n\n```sh\n" + text(p, "command") + "\n```\n\n";
+    std::string plist;
+    for (auto it = p.begin(); it != p.end(); ++it)
+      if (it.key() != "command" && it.value().is_string())
+        plist += (plist.empty() ? "" : ", ") + it.key() + " `" + it.value().get<std::string>() + "`";
+    if (!plist.empty()) md += "Provenance: " + plist + ".\n\n";
+    if (!s.files.empty()) {
+      md += "Files:";
+      bool first = true;
+      for (const auto& f : s.files) {
+        if (fs::path(f).extension() == ".png" || fs::path(f).extension() == ".txt") continue;
+        md += std::string(first ? " " : ", ") + "[" + f + "](" + s.name + "/" + f + ")";
+        first = false;
+      }
+      md += ".\n\n";
+    }
+    if (!s.report_md.empty()) {
+      md += "<details>\n<summary>Every table of the study (its <code>report.md</code>: cases, gate, and per series the "
+            "levels with local orders and dropped points)</summary>\n\n" +
+            report_body(s.report_md) + "\n</details>\n";
+    }
+  }
+  md += "\n---\n\nThis page: `" + prov.command_line + "`, commit `" + prov.commit + "`, " + prov.date + ", host `" +
+        prov.host + "`.\n";
+  return md;
+}
+
+CLI::App* add_report_subcommand(CLI::App& app, ReportCommand& cmd) {
+  CLI::App* r = app.add_subcommand(
+      "report", "Write reports/README.md from the study folders of --reports DIR: every table and figure, what each "
+                "shows, the command and provenance of each run.");
+  r->add_option("--reports", cmd.reports, "Folder of the study folders (each written by `kelvin study --out`)")
+      ->capture_default_str();
+  r->add_option("-o,--out", cmd.out, "The page to write (default: REPORTS/README.md; written atomically)");
+  r->add_flag("-q,--quiet", cmd.quiet, "No summary line, no notes about missing optional files");
+  r->footer("Exit codes: 0 written, 1 write failure, 2 bad command line, or no study folder / unreadable study file.");
+  return r;
+}
+
+int run_report_command(const ReportCommand& cmd) {
+  const fs::path dir(cmd.reports);
+  const fs::path out = cmd.out.empty() ? dir / "README.md" : fs::path(cmd.out);
+  std::vector<std::string> notes;
+  std::string md;
+  try {
+    md = render_reports_readme(dir, collect_provenance(cmd.args), &notes);
+  } catch (const std::exception& e) {
+    error(std::string("report: ") + e.what());
+    return exit_usage;
+  }
+  try {
+    write_file_atomic(out, md);
+  } catch (const std::exception& e) {
+    error(std::string("report: ") + e.what());
+    return exit_failure;
+  }
+  if (!cmd.quiet) {
+    for (const auto& n : notes) std::cerr << "kelvin report: note: " << n << "\n";
+    std::cout << "kelvin report: wrote " << out.string() << "\n";
+  }
+  return exit_ok;
+}
+
+int report_main(const std::vector<std::string>& args) {
+  // args: the whole command line, e.g. {"kelvin", "report", "--reports", "reports"}.
+  CLI::App app{"kelvin", "kelvin"};
+  ReportCommand cmd;
+  add_report_subcommand(app, cmd);
+  app.require_subcommand(1);
+  std::vector<const char*> argv;
+  for (const auto& a : args) argv.push_back(a.c_str());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? exit_ok : exit_usage;
+  }
+  cmd.args = args;
+  return run_report_command(cmd);
+}
+
+}  // namespace kelvin::study
