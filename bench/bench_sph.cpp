@@ -5,12 +5,19 @@
 // Case: doubly periodic box L = 2 pi, n x n lattice (spacing a = L / n) jittered by up to
 // +-0.35 a, masses H a^2 (1 + 20% variation), hs = 1.3 a (the reference h_factor): about 21
 // neighbours for Wendland C2 and the cubic spline (support 2 hs), 48 for the Gaussian (3 hs).
-// Counters: ns_per_particle (per point for the tracer case) and particles_per_second, both from
-// real time; neighbours = mean number of pairs within the support per particle.
+// Names: BM_<what><Kernel>/n_side, e.g. BM_SphStep<WendlandC2>/128.
+// Counters: ns_per_particle (per point for the tracer case; wall time of the timed call, measured
+// with a steady clock, divided by the number of points) and particles_per_second (from the
+// benchmark's CPU time); neighbours = mean number of pairs within the support per particle;
+// threads = OpenMP threads (1 without OpenMP).
 //
 // Run e.g.  bench_sph --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Build alone (before the CMake target exists), from the repository root:
+//   g++ -std=c++20 -O3 -DNDEBUG -fno-math-errno -I. -Ibuild/generated bench/bench_sph.cpp
+//       build/solver/libkelvin_solver.a -lfftw3 -lbenchmark -lpthread -o bench_sph
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <numbers>
@@ -23,6 +30,10 @@
 #include "solver/physics.hpp"
 #include "solver/sph/kernels.hpp"
 #include "solver/sph/sph_model.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace {
 
@@ -71,9 +82,6 @@ SphOptions options(SphKernelKind kind) {
   return o;
 }
 
-SphKernelKind kernel_of(const benchmark::State& state) {
-  return static_cast<SphKernelKind>(state.range(1));
-}
 
 double mean_neighbours(const SphModel& model, const Particles& p) {
   std::size_t pairs = 0;
@@ -83,105 +91,115 @@ double mean_neighbours(const SphModel& model, const Particles& p) {
   return static_cast<double>(pairs) / static_cast<double>(p.size());
 }
 
-void set_counters(benchmark::State& state, std::size_t points, double neighbours) {
+// Run `work` once per benchmark iteration, timing it with a steady clock, and set the counters.
+template <class Work>
+void run(benchmark::State& state, std::size_t points, double neighbours, Work&& work) {
+  using clock = std::chrono::steady_clock;
+  double ns = 0.0;
+  for (auto _ : state) {
+    const auto t0 = clock::now();
+    work();
+    benchmark::ClobberMemory();
+    ns += std::chrono::duration<double, std::nano>(clock::now() - t0).count();
+  }
   const double n = static_cast<double>(points);
-  state.counters["ns_per_particle"] =
-      benchmark::Counter(n * 1e-9, benchmark::Counter::kIsIterationInvariantRate |
-                                       benchmark::Counter::kInvert);
+  state.counters["ns_per_particle"] = benchmark::Counter(ns / n, benchmark::Counter::kAvgIterations);
   state.counters["particles_per_second"] =
       benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
   if (neighbours > 0) state.counters["neighbours"] = neighbours;
-  state.SetLabel(std::string(sph::kernel_name(kernel_of(state))));
+#ifdef _OPENMP
+  state.counters["threads"] = omp_get_max_threads();
+#else
+  state.counters["threads"] = 1;
+#endif
 }
 
 // update(): fold, cell index, counting sort (the neighbour build).
+template <class K>
 void BM_SphUpdate(benchmark::State& state) {
   const Case c = make_case(static_cast<int>(state.range(0)));
-  SphModel model(c.physics, options(kernel_of(state)), c.spacing);
+  SphModel model(c.physics, options(K::kind), c.spacing);
   model.update(c.p);
-  for (auto _ : state) {
-    model.update(c.p);
-    benchmark::ClobberMemory();
-  }
-  set_counters(state, c.p.size(), mean_neighbours(model, c.p));
+  run(state, c.p.size(), mean_neighbours(model, c.p), [&] { model.update(c.p); });
 }
 
 // grad hbar at the massive particles (the force of eq. 3.6).
+template <class K>
 void BM_SphGradient(benchmark::State& state) {
   const Case c = make_case(static_cast<int>(state.range(0)));
-  SphModel model(c.physics, options(kernel_of(state)), c.spacing);
+  SphModel model(c.physics, options(K::kind), c.spacing);
   model.update(c.p);
   std::vector<double> gx(c.p.size()), gy(c.p.size());
-  for (auto _ : state) {
+  run(state, c.p.size(), mean_neighbours(model, c.p), [&] {
     model.gradient(c.p.x, c.p.y, gx, gy);
     benchmark::DoNotOptimize(gx.data());
     benchmark::DoNotOptimize(gy.data());
-    benchmark::ClobberMemory();
-  }
-  set_counters(state, c.p.size(), mean_neighbours(model, c.p));
+  });
 }
 
 // hbar at the massive particles (the potential energy, eq. 3.7, and diagnostics).
+template <class K>
 void BM_SphDepth(benchmark::State& state) {
   const Case c = make_case(static_cast<int>(state.range(0)));
-  SphModel model(c.physics, options(kernel_of(state)), c.spacing);
+  SphModel model(c.physics, options(K::kind), c.spacing);
   model.update(c.p);
   std::vector<double> h(c.p.size());
-  for (auto _ : state) {
+  run(state, c.p.size(), mean_neighbours(model, c.p), [&] {
     model.depth(c.p.x, c.p.y, h);
     benchmark::DoNotOptimize(h.data());
-    benchmark::ClobberMemory();
-  }
-  set_counters(state, c.p.size(), mean_neighbours(model, c.p));
+  });
 }
 
 // grad hbar at 3200 tracer points on a ring (unwrapped positions); cost per point.
+template <class K>
 void BM_SphTracerGradient(benchmark::State& state) {
   const Case c = make_case(static_cast<int>(state.range(0)));
-  SphModel model(c.physics, options(kernel_of(state)), c.spacing);
+  SphModel model(c.physics, options(K::kind), c.spacing);
   model.update(c.p);
   std::vector<double> tx, ty;
   make_ring(c.physics, 3200, tx, ty);
   std::vector<double> gx(tx.size()), gy(tx.size());
-  for (auto _ : state) {
+  run(state, tx.size(), 0.0, [&] {
     model.gradient(tx, ty, gx, gy);
     benchmark::DoNotOptimize(gx.data());
-    benchmark::ClobberMemory();
-  }
-  set_counters(state, tx.size(), 0.0);
+  });
 }
 
 // One SPH force evaluation of a Strang step: update() + gradient at the particles.
+template <class K>
 void BM_SphStep(benchmark::State& state) {
   const Case c = make_case(static_cast<int>(state.range(0)));
-  SphModel model(c.physics, options(kernel_of(state)), c.spacing);
+  SphModel model(c.physics, options(K::kind), c.spacing);
   std::vector<double> gx(c.p.size()), gy(c.p.size());
   model.update(c.p);
   model.gradient(c.p.x, c.p.y, gx, gy);
-  for (auto _ : state) {
+  run(state, c.p.size(), mean_neighbours(model, c.p), [&] {
     model.update(c.p);
     model.gradient(c.p.x, c.p.y, gx, gy);
     benchmark::DoNotOptimize(gx.data());
-    benchmark::ClobberMemory();
-  }
-  set_counters(state, c.p.size(), mean_neighbours(model, c.p));
+  });
 }
 
-void sizes_and_kernels(benchmark::internal::Benchmark* b) {
-  for (const int kind : {static_cast<int>(SphKernelKind::wendland_c2),
-                         static_cast<int>(SphKernelKind::cubic_spline),
-                         static_cast<int>(SphKernelKind::gaussian)})
-    for (const int n : {64, 128, 256}) b->Args({n, kind});
-  b->ArgNames({"n_side", "kernel"});
+using sph::CubicSplineM4;
+using sph::TruncatedGaussian;
+using sph::WendlandC2;
+
+// Names as BM_SphStep<WendlandC2>/128 (bench_summary.cpp reads that one for the issue-5 target).
+void sizes(benchmark::internal::Benchmark* b) {
+  b->Arg(64)->Arg(128)->Arg(256);
   b->Unit(benchmark::kMicrosecond);
-  b->UseRealTime();
 }
 
-BENCHMARK(BM_SphUpdate)->Apply(sizes_and_kernels);
-BENCHMARK(BM_SphGradient)->Apply(sizes_and_kernels);
-BENCHMARK(BM_SphDepth)->Apply(sizes_and_kernels);
-BENCHMARK(BM_SphTracerGradient)->Apply(sizes_and_kernels);
-BENCHMARK(BM_SphStep)->Apply(sizes_and_kernels);
+#define KELVIN_SPH_BENCH(name)                                   \
+  BENCHMARK_TEMPLATE(name, WendlandC2)->Apply(sizes);            \
+  BENCHMARK_TEMPLATE(name, CubicSplineM4)->Apply(sizes);         \
+  BENCHMARK_TEMPLATE(name, TruncatedGaussian)->Apply(sizes)
+
+KELVIN_SPH_BENCH(BM_SphUpdate);
+KELVIN_SPH_BENCH(BM_SphGradient);
+KELVIN_SPH_BENCH(BM_SphDepth);
+KELVIN_SPH_BENCH(BM_SphTracerGradient);
+KELVIN_SPH_BENCH(BM_SphStep);
 
 }  // namespace
 

@@ -5,12 +5,17 @@
 //   (b) force = -grad H: finite differences of the potential energy equal c0 m_k grad hbar(X_k);
 //   (c) sum_k m_k grad hbar(X_k) = 0 (momentum), and sum_k m_k X_k x grad hbar(X_k) = 0 in free
 //       space (angular momentum), to round-off;
-//   (d) a support of L/2 or more is rejected in a periodic box.
+//   (d) a support of L/2 or more is rejected in a periodic box;
+//   (e) the two cell-list evaluations (the symmetric sweep at the particles themselves, the
+//       gather at other points) agree with each other and with brute force, every pair is in
+//       exactly one forward range, and repeated evaluations are bitwise identical.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <numbers>
@@ -174,6 +179,21 @@ TEST(SphModel, CellListMatchesBruteForce) {
       EXPECT_LT(eh, 1e-13);
       EXPECT_LT(eg, 1e-13);
       EXPECT_GT(max_abs(h2), 0.5);  // the comparison is not vacuous
+      // At the particles themselves (the symmetric sweep, not the gather above).
+      const std::size_t np = s.p.size();
+      std::vector<double> hp1(np), hp2(np), gxp1(np), gyp1(np), gxp2(np), gyp2(np);
+      cells.depth(s.p.x, s.p.y, hp1);
+      brute.depth(s.p.x, s.p.y, hp2);
+      cells.gradient(s.p.x, s.p.y, gxp1, gyp1);
+      brute.gradient(s.p.x, s.p.y, gxp2, gyp2);
+      const double ehp = max_abs_diff(hp1, hp2) / max_abs(hp2);
+      const double egp = std::max(max_abs_diff(gxp1, gxp2), max_abs_diff(gyp1, gyp2)) /
+                         std::max(max_abs(gxp2), max_abs(gyp2));
+      std::printf("[ measured ] %s %s  sweep vs brute: depth %.2e  gradient %.2e\n",
+                  periodic ? "periodic" : "free    ", std::string(sph::kernel_name(kind)).c_str(),
+                  ehp, egp);
+      EXPECT_LT(ehp, 1e-13);
+      EXPECT_LT(egp, 1e-13);
       EXPECT_EQ(cells.potential_energy(s.p), cells.potential_energy(s.p));  // deterministic
       EXPECT_NEAR(cells.potential_energy(s.p), brute.potential_energy(s.p),
                   1e-13 * brute.potential_energy(s.p));
@@ -191,12 +211,15 @@ TEST(SphModel, CellListVisitsSamePairsAsBruteForce) {
     // Points about L/2 apart, where d / L is near a half-integer.
     qx.push_back(s.p.x[0] + 0.5 * s.physics.L);
     qy.push_back(s.p.y[0] + 0.5 * s.physics.L);
+    for (const int max_k : {1, 2})
     for (const double support_over_L : {0.05, 0.2, 0.33}) {
       const double support = support_over_L * s.physics.L;
       sph::CellList cells, brute;
-      cells.build(s.physics, s.p.x, s.p.y, support);
+      cells.build(s.physics, s.p.x, s.p.y, support, false, max_k);
       brute.build(s.physics, s.p.x, s.p.y, support, /*force_brute_force=*/true);
       ASSERT_FALSE(cells.uses_brute_force()) << support;
+      EXPECT_EQ(cells.cells_per_support(), max_k);
+      EXPECT_GE(cells.n_cells_x(), 2 * max_k + 1);
       std::size_t n_pairs = 0;
       for (std::size_t i = 0; i < qx.size(); ++i) {
         struct Hit { std::size_t j; double dx, dy, r2; };
@@ -440,12 +463,20 @@ TEST(SphModel, FewCellsFallBackToBruteForce) {
     scale = std::max(scale, std::abs(hr));
   }
   EXPECT_LT(worst, 1e-13 * scale);
-  // Just above the threshold the cells are used (floor(L / support) = 3).
+  // Just above the threshold the cells are used: support L/3.03, cells of support/2 (6 per side,
+  // the 5 x 5 block fits); with cells of one support (max_k = 1), floor(L / support) = 3.
   SphModel model3(s.physics, options(SphKernelKind::wendland_c2, 0.33 * s.physics.L / (2 * s.spacing)),
                   s.spacing);
   model3.update(s.p);
   EXPECT_FALSE(model3.cell_list().uses_brute_force());
-  EXPECT_EQ(model3.cell_list().n_cells_x(), 3);
+  EXPECT_EQ(model3.cell_list().cells_per_support(), 2);
+  EXPECT_EQ(model3.cell_list().n_cells_x(), 6);
+  sph::CellList cl1;
+  cl1.build(s.physics, s.p.x, s.p.y, 0.33 * s.physics.L, false, /*max_k=*/1);
+  EXPECT_FALSE(cl1.uses_brute_force());
+  EXPECT_EQ(cl1.n_cells_x(), 3);
+  // Cells of support/2 need 5 per side: at support 0.4 L (floor(2 L / support) = 4) and with
+  // cells of one support (floor(L / support) = 2) neither fits, hence the brute force above.
 }
 
 // update() is called every step: once the vectors have grown, rebuilding does not reallocate.
@@ -455,8 +486,162 @@ TEST(SphModel, RebuildReusesStorage) {
   model.update(s.p);
   const double* before = model.cell_list().x().data();
   for (std::size_t k = 0; k < s.p.size(); ++k) s.p.x[k] += 0.01 * std::sin(static_cast<double>(k));
+  const double* sorted_before = model.cell_list().xs();
+  std::vector<double> gx(s.p.size()), gy(s.p.size()), qx(s.p.x), qy(s.p.y);
+  qx.push_back(0.0);
+  qy.push_back(0.0);
+  std::vector<double> gqx(qx.size()), gqy(qx.size());
+  model.gradient(s.p.x, s.p.y, gx, gy);  // first evaluation sizes nothing: update() did
   model.update(s.p);
   EXPECT_EQ(model.cell_list().x().data(), before);
+  EXPECT_EQ(model.cell_list().xs(), sorted_before);
+  model.gradient(s.p.x, s.p.y, gx, gy);
+  model.gradient(qx, qy, gqx, gqy);
+  EXPECT_EQ(model.cell_list().xs(), sorted_before);
+}
+
+// (e) Every unordered pair of particles within the support is in exactly one particle's forward
+// ranges (the symmetric sweep), for both cell sizes and in both geometries; the ranges never
+// contain the particle itself.
+TEST(SphModel, ForwardRangesCoverEveryPairOnce) {
+  for (const bool periodic : {true, false}) {
+    const Lattice s = make_lattice(periodic, 99, 24);
+    for (const int max_k : {1, 2})
+      for (const double support_over_L : {0.07, 0.15, 0.3}) {
+        const double support = support_over_L * s.physics.L;
+        sph::CellList cl;
+        cl.build(s.physics, s.p.x, s.p.y, support, false, max_k);
+        ASSERT_FALSE(cl.uses_brute_force());
+        const std::size_t n = cl.size();
+        const auto index = cl.slot_index();
+        const auto start = cl.cell_start();
+        std::vector<int> seen(n * n, 0);
+        sph::CellList::Range ranges[sph::CellList::max_forward_ranges];
+        for (int cy = 0; cy < cl.n_cells_y(); ++cy)
+          for (int cx = 0; cx < cl.n_cells_x(); ++cx) {
+            const std::size_t c = static_cast<std::size_t>(cy) * cl.n_cells_x() + cx;
+            const int nr = cl.forward_ranges(cx, cy, ranges);
+            ASSERT_LE(nr, sph::CellList::max_forward_ranges);
+            for (std::size_t i = start[c]; i < start[c + 1]; ++i)
+              for (int r = 0; r < nr; ++r)
+                for (std::size_t t = r == 0 ? i + 1 : ranges[r].begin; t < ranges[r].end; ++t) {
+                  ASSERT_NE(t, i);
+                  const double dx = (cl.xs()[i] - cl.xs()[t]) - ranges[r].sx;
+                  const double dy = (cl.ys()[i] - cl.ys()[t]) - ranges[r].sy;
+                  if (dx * dx + dy * dy < cl.support2()) {
+                    const std::size_t a = std::min(index[i], index[t]), b = std::max(index[i], index[t]);
+                    ++seen[a * n + b];
+                  }
+                }
+          }
+        std::size_t pairs = 0;
+        for (std::size_t a = 0; a < n; ++a) {
+          std::vector<std::size_t> nb;
+          cl.for_each_neighbour_brute_force(s.p.x[a], s.p.y[a],
+                                            [&](std::size_t j, double, double, double) { nb.push_back(j); });
+          for (const std::size_t b : nb) {
+            if (b <= a) continue;
+            ASSERT_EQ(seen[a * n + b], 1) << "pair " << a << " " << b << " k " << max_k
+                                          << " support " << support << " periodic " << periodic;
+            seen[a * n + b] = 0;
+            ++pairs;
+          }
+        }
+        for (const int v : seen) ASSERT_EQ(v, 0);  // no pair beyond the support counted
+        EXPECT_GT(pairs, n);
+      }
+  }
+}
+
+// (e) A larger lattice (several stripes of cell rows in the sweep): sweep, gather and brute
+// force agree to round-off; repeated evaluations and evaluations after an identical update()
+// are bitwise identical.
+TEST(SphModel, SweepAndGatherAgreeOnLargerLattice) {
+  for (const bool periodic : {true, false}) {
+    const Lattice s = make_lattice(periodic, 4242, 48);
+    const std::size_t n = s.p.size();
+    std::vector<double> qx(s.p.x), qy(s.p.y);
+    qx.push_back(s.physics.x0 + 0.5);  // one extra point: the gather path at the particles
+    qy.push_back(s.physics.y0 + 0.25);
+    for (const auto kind : all_kernels) {
+      SphModel model(s.physics, options(kind), s.spacing);
+      SphModel brute(s.physics, options(kind), s.spacing, true);
+      model.update(s.p);
+      brute.update(s.p);
+      EXPECT_GE(model.cell_list().n_cells_y(), 16);
+      std::vector<double> gx(n), gy(n), h(n), gx2(n), gy2(n), h2(n);
+      std::vector<double> gqx(n + 1), gqy(n + 1), hq(n + 1), gbx(n + 1), gby(n + 1), hb(n + 1);
+      model.gradient(s.p.x, s.p.y, gx, gy);
+      model.depth(s.p.x, s.p.y, h);
+      model.gradient(qx, qy, gqx, gqy);
+      model.depth(qx, qy, hq);
+      brute.gradient(qx, qy, gbx, gby);
+      brute.depth(qx, qy, hb);
+      double eg = 0, eh = 0, egb = 0, ehb = 0, gs = 0, hs = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        eg = std::max({eg, std::abs(gx[k] - gqx[k]), std::abs(gy[k] - gqy[k])});
+        eh = std::max(eh, std::abs(h[k] - hq[k]));
+        egb = std::max({egb, std::abs(gx[k] - gbx[k]), std::abs(gy[k] - gby[k])});
+        ehb = std::max(ehb, std::abs(h[k] - hb[k]));
+        gs = std::max({gs, std::abs(gbx[k]), std::abs(gby[k])});
+        hs = std::max(hs, std::abs(hb[k]));
+      }
+      std::printf("[ measured ] %s %s  sweep vs gather: gradient %.2e depth %.2e;"
+                  " vs brute: %.2e %.2e\n",
+                  periodic ? "periodic" : "free    ", std::string(sph::kernel_name(kind)).c_str(),
+                  eg / gs, eh / hs, egb / gs, ehb / hs);
+      EXPECT_LT(eg, 1e-13 * gs);
+      EXPECT_LT(eh, 1e-13 * hs);
+      EXPECT_LT(egb, 1e-13 * gs);
+      EXPECT_LT(ehb, 1e-13 * hs);
+      EXPECT_LT(std::abs(gqx[n] - gbx[n]), 1e-13 * gs);
+      // The potential energy (each pair once) against (c0/2) sum_k m_k hbar(X_k) by brute force.
+      double eb = 0;
+      for (std::size_t k = 0; k < n; ++k) eb += s.p.m[k] * hb[k];
+      eb *= 0.5 * s.physics.c0;
+      const double e = model.potential_energy(s.p);
+      EXPECT_NEAR(e, eb, 1e-13 * eb);
+      EXPECT_EQ(model.potential_energy(s.p), e);
+      // Deterministic: the same call again, and after rebuilding from the same particles.
+      model.gradient(s.p.x, s.p.y, gx2, gy2);
+      model.depth(s.p.x, s.p.y, h2);
+      EXPECT_EQ(gx, gx2);
+      EXPECT_EQ(gy, gy2);
+      EXPECT_EQ(h, h2);
+      model.update(s.p);
+      model.gradient(s.p.x, s.p.y, gx2, gy2);
+      EXPECT_EQ(gx, gx2);
+      EXPECT_EQ(gy, gy2);
+    }
+  }
+}
+
+// CellList folds periodic positions without Physics::wrap_x's division when they are already
+// in the box; the folded positions must still be bitwise Physics::wrap_x / wrap_y.
+TEST(SphModel, FoldIsPhysicsWrap) {
+  const Physics ph;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 4.0);
+  std::vector<double> x, y;
+  for (int i = 0; i < 20000; ++i) {
+    x.push_back(ph.x0 + u(rng) * ph.L);
+    y.push_back(ph.y0 + u(rng) * ph.L);
+  }
+  for (const double t : {0.0, 1e-300, 1e-16, 1e-9, 1.0 - 1e-9, 1.0 - 1e-16, 1.0, 2.0, -1e-16, -1.0}) {
+    x.push_back(ph.x0 + t * ph.L);
+    y.push_back(ph.y0 + t * ph.L);
+    x.push_back(std::nextafter(ph.x0 + t * ph.L, 1e300));
+    y.push_back(std::nextafter(ph.y0 + t * ph.L, -1e300));
+  }
+  sph::CellList cl;
+  cl.build(ph, x, y, 0.1);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(cl.x()[i]), std::bit_cast<std::uint64_t>(ph.wrap_x(x[i]))) << x[i];
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(cl.y()[i]), std::bit_cast<std::uint64_t>(ph.wrap_y(y[i]))) << y[i];
+    const auto q = cl.locate(x[i], y[i]);
+    ASSERT_EQ(q.x, ph.wrap_x(x[i]));
+    ASSERT_EQ(q.y, ph.wrap_y(y[i]));
+  }
 }
 
 TEST(SphModel, FreeSpaceAndNonFinite) {

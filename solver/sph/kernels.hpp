@@ -14,6 +14,15 @@
 //   support()           support radius in units of hs: W = F = 0 for r >= support() * hs (the
 //                       cut is tested on r itself, so it agrees with CellList's r < support()*hs;
 //                       q = r / hs is clamped so that rounding never gives W < 0).
+//   Coeffs<T>(hs), value_r2(r2, c), grad_r2(r2, c)
+//                       the same W and F from r2 = r^2 and constants precomputed once per call
+//                       (1/hs instead of a division per pair), without the cut-off test: the pair
+//                       loops test r2 < (support hs)^2 themselves and select. T = double, or
+//                       simd::vec for two pairs at once (constants broadcast). value() and
+//                       grad_factor() are these plus the cut, so every path evaluates the same
+//                       formulas. Outside the support they return finite garbage or inf, never
+//                       used. branch_free: no libm call inside, so the vec versions exist (the
+//                       truncated Gaussian calls std::exp and is evaluated pair by pair).
 // The hot loops (SphModel) are templated on the kernel type; SphKernel and visit_kernel() turn a
 // run-time SphKernelKind into that type once per call, never per pair.
 //
@@ -33,33 +42,89 @@
 //                      exactly -grad of the energy (3.7) wherever no pair sits on the cut-off.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
 #include <string_view>
+#include <type_traits>
 
 #include "solver/config.hpp"
 
 namespace kelvin::sph {
 
+// Two doubles as one value (GCC/Clang vector extension; one SSE2 register). The pair loops
+// (SphModel) evaluate candidate pairs two at a time with the same kernel code as the scalar
+// path: every lane is the same sequence of IEEE operations as the scalar code. Written out
+// because GCC does not vectorise the pair loops by itself (with -ftrapping-math it will not
+// if-convert the selects), and 16 bytes because wider vectors without AVX come out as scalar
+// compares and selects.
+namespace simd {
+constexpr int width = 2;
+using vec = double __attribute__((vector_size(16)));
+using mask = std::int64_t __attribute__((vector_size(16)));
+
+inline vec load(const double* p) {
+  vec v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(double* p, vec v) { std::memcpy(p, &v, sizeof v); }
+// Slots left in [b, e) for each lane of the vector at b: {e - b, e - b - 1}; lane l of the
+// vector at b + 2i is in the range iff remaining(b, e)[l] - 2i > 0.
+inline vec remaining(std::size_t b, std::size_t e) {
+  const double n = static_cast<double>(static_cast<std::int64_t>(e) - static_cast<std::int64_t>(b));
+  return vec{n, n - 1.0};
+}
+inline double sqrt(double a) { return std::sqrt(a); }
+inline vec sqrt(vec a) { return vec{std::sqrt(a[0]), std::sqrt(a[1])}; }  // one sqrtpd
+template <class T>
+inline T splat(double a) {
+  if constexpr (std::is_same_v<T, vec>) return vec{a, a};
+  else return a;
+}
+inline double select(bool c, double a, double b) { return c ? a : b; }
+inline vec select(mask c, vec a, vec b) { return c ? a : b; }
+inline double positive_part(double a) { return a > 0.0 ? a : 0.0; }
+inline vec positive_part(vec a) { return a > 0.0 ? a : vec{}; }
+}  // namespace simd
+
 struct WendlandC2 {
   static constexpr SphKernelKind kind = SphKernelKind::wendland_c2;
   static constexpr std::string_view name = "wendland_c2";
   static constexpr double support() { return 2.0; }
+  static constexpr bool branch_free = true;  // in-support formulas: no libm call, vectorise
 
-  static double value(double r, double hs) {
-    if (r >= 2.0 * hs) return 0.0;
-    const double q = r / hs;
-    const double t = std::max(1.0 - 0.5 * q, 0.0);
-    const double t2 = t * t;
-    return 7.0 / (4.0 * std::numbers::pi * hs * hs) * (t2 * t2) * (1.0 + 2.0 * q);
+  template <class T = double>  // double or simd::vec (broadcast)
+  struct Coeffs {
+    T inv_hs, half_inv_hs, cw, cf;
+    explicit Coeffs(double hs)
+        : inv_hs(simd::splat<T>(1.0 / hs)),
+          half_inv_hs(simd::splat<T>(0.5 / hs)),
+          cw(simd::splat<T>(7.0 / (4.0 * std::numbers::pi * hs * hs))),
+          cf(simd::splat<T>(-35.0 / (4.0 * std::numbers::pi * (hs * hs) * (hs * hs)))) {}
+  };
+  // W and F for r2 = r^2 inside the support (callers test r2 < (2 hs)^2 and select);
+  // T = double or simd::vec. q/2 = r (1/(2 hs)).
+  template <class T, class C>
+  static T value_r2(T r2, const C& c) {
+    const T r = simd::sqrt(r2);
+    const T t = simd::positive_part(1.0 - r * c.half_inv_hs);
+    const T t2 = t * t;
+    return c.cw * (t2 * t2) * (1.0 + 2.0 * (r * c.inv_hs));
   }
   // dW/dq = sigma (1 - q/2)^3 (-2 (1 + 2q) + 2 (1 - q/2)) = -5 sigma q (1 - q/2)^3.
+  template <class T, class C>
+  static T grad_r2(T r2, const C& c) {
+    const T t = simd::positive_part(1.0 - simd::sqrt(r2) * c.half_inv_hs);
+    return c.cf * (t * t * t);
+  }
+  static double value(double r, double hs) {
+    return r >= 2.0 * hs ? 0.0 : value_r2(r * r, Coeffs<>(hs));
+  }
   static double grad_factor(double r, double hs) {
-    if (r >= 2.0 * hs) return 0.0;
-    const double q = r / hs;
-    const double t = std::max(1.0 - 0.5 * q, 0.0);
-    const double hs2 = hs * hs;
-    return -35.0 / (4.0 * std::numbers::pi * hs2 * hs2) * (t * t * t);
+    return r >= 2.0 * hs ? 0.0 : grad_r2(r * r, Coeffs<>(hs));
   }
 };
 
@@ -67,23 +132,43 @@ struct CubicSplineM4 {
   static constexpr SphKernelKind kind = SphKernelKind::cubic_spline;
   static constexpr std::string_view name = "cubic_spline";
   static constexpr double support() { return 2.0; }
+  static constexpr bool branch_free = true;  // both pieces evaluated, then selected
 
-  static double value(double r, double hs) {
-    if (r >= 2.0 * hs) return 0.0;
-    const double q = r / hs;
-    const double sigma = 10.0 / (7.0 * std::numbers::pi * hs * hs);
-    if (q < 1.0) return sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-    const double t = std::max(2.0 - q, 0.0);
-    return sigma * 0.25 * (t * t * t);
+  template <class T = double>
+  struct Coeffs {
+    T inv_hs, sigma, ci, co;
+    explicit Coeffs(double hs)
+        : inv_hs(simd::splat<T>(1.0 / hs)),
+          sigma(simd::splat<T>(sigma_of(hs))),
+          ci(simd::splat<T>(sigma_of(hs) / (hs * hs))),
+          co(simd::splat<T>(-0.75 * sigma_of(hs) / hs)) {}
+  };
+  static double sigma_of(double hs) { return 10.0 / (7.0 * std::numbers::pi * hs * hs); }
+  template <class T, class C>
+  static T value_r2(T r2, const C& c) {
+    const T q = simd::sqrt(r2) * c.inv_hs;
+    const T t = simd::positive_part(2.0 - q);
+    const T inner = c.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+    const T outer = c.sigma * 0.25 * (t * t * t);
+    return simd::select(q < 1.0, inner, outer);
   }
-  // dW/dq = sigma q (-3 + 2.25 q) (q < 1), -0.75 sigma (2 - q)^2 (1 <= q < 2).
+  // dW/dq = sigma q (-3 + 2.25 q) (q < 1), -0.75 sigma (2 - q)^2 (1 <= q < 2). The outer piece
+  // divides by r >= hs (up to rounding); where q < 1 it is computed too (possibly 4 / 0 = inf at
+  // r = 0) and discarded by the select, never by arithmetic.
+  template <class T, class C>
+  static T grad_r2(T r2, const C& c) {
+    const T r = simd::sqrt(r2);
+    const T q = r * c.inv_hs;
+    const T t = simd::positive_part(2.0 - q);
+    const T inner = c.ci * (-3.0 + 2.25 * q);
+    const T outer = c.co * (t * t) / r;
+    return simd::select(q < 1.0, inner, outer);
+  }
+  static double value(double r, double hs) {
+    return r >= 2.0 * hs ? 0.0 : value_r2(r * r, Coeffs<>(hs));
+  }
   static double grad_factor(double r, double hs) {
-    if (r >= 2.0 * hs) return 0.0;
-    const double q = r / hs;
-    const double sigma = 10.0 / (7.0 * std::numbers::pi * hs * hs);
-    if (q < 1.0) return sigma * (-3.0 + 2.25 * q) / (hs * hs);
-    const double t = std::max(2.0 - q, 0.0);
-    return -0.75 * sigma * (t * t) / (r * hs);  // here r >= hs (up to rounding): no 0/0
+    return r >= 2.0 * hs ? 0.0 : grad_r2(r * r, Coeffs<>(hs));
   }
 };
 
@@ -91,21 +176,29 @@ struct TruncatedGaussian {
   static constexpr SphKernelKind kind = SphKernelKind::gaussian;
   static constexpr std::string_view name = "gaussian";
   static constexpr double support() { return 3.0; }
+  static constexpr bool branch_free = false;  // std::exp is a libm call: evaluate only in support
   static constexpr double exp_m9 = 1.2340980408667956e-4;  // exp(-9) = exp(-support^2)
 
   static double norm(double hs) {  // C
     return 1.0 / (std::numbers::pi * hs * hs * (1.0 - 10.0 * exp_m9));
   }
-  static double value(double r, double hs) {
-    if (r >= 3.0 * hs) return 0.0;
-    const double q = r / hs;
-    return norm(hs) * std::max(std::exp(-q * q) - exp_m9, 0.0);
+  template <class T = double>  // double only: the formulas call std::exp
+  struct Coeffs {
+    T inv_hs2, C, cf;
+    explicit Coeffs(double hs)
+        : inv_hs2(simd::splat<T>(1.0 / (hs * hs))),
+          C(simd::splat<T>(norm(hs))),
+          cf(simd::splat<T>(-2.0 * norm(hs) / (hs * hs))) {}
+  };
+  static double value_r2(double r2, const Coeffs<>& c) {
+    const double w = std::exp(-r2 * c.inv_hs2) - exp_m9;
+    return c.C * (w > 0.0 ? w : 0.0);
   }
   // dW/dq = -2 q C exp(-q^2).
+  static double grad_r2(double r2, const Coeffs<>& c) { return c.cf * std::exp(-r2 * c.inv_hs2); }
+  static double value(double r, double hs) { return r >= 3.0 * hs ? 0.0 : value_r2(r * r, Coeffs<>(hs)); }
   static double grad_factor(double r, double hs) {
-    if (r >= 3.0 * hs) return 0.0;
-    const double q = r / hs;
-    return -2.0 * norm(hs) * std::exp(-q * q) / (hs * hs);
+    return r >= 3.0 * hs ? 0.0 : grad_r2(r * r, Coeffs<>(hs));
   }
 };
 

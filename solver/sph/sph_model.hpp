@@ -5,13 +5,30 @@
 //   energy  H = sum_k |p_k|^2 / (2 m_k) + (c0/2) sum_{l,k} m_k m_l psi(X_l - X_k) (eq. 3.7)
 // with a radial kernel psi of smoothing length hs = h_factor * lattice spacing (kernels.hpp).
 // The potential part of (3.7) is (c0/2) sum_k m_k hbar(X_k), self terms (psi(0)) included, and
-// dH/dX_k = c0 m_k grad hbar(X_k): the force is exactly -grad H. Since psi is radial and
-// separations are minimum images d = min_image(X_k - X_j), grad psi(d_kj) = -grad psi(d_jk)
-// exactly in floating point, so pair forces are antisymmetric and linear momentum is conserved
-// to round-off when f0 = 0 (and angular momentum in free space).
+// dH/dX_k = c0 m_k grad hbar(X_k): the force is exactly -grad H. psi is radial and every pair
+// term is antisymmetric in floating point (below), so linear momentum is conserved to round-off
+// when f0 = 0 (and angular momentum in free space).
 //
 // Cost: O(N + n_points * n_neighbours) per update + evaluation with the cell list; memory O(N).
-// Deterministic (fixed summation order), single-threaded, no allocation in gradient()/depth().
+// Three evaluation paths (sph_model.cpp):
+//   - At the particles of the last update() (recognised by comparing the query positions with
+//     the indexed ones bitwise; the forces of every step and the potential energy): a symmetric
+//     sweep over the cell list that evaluates every pair within the support once, t = F(r) d,
+//     and gives m_j t to one particle and -m_i t to the other (the pair forces are exactly
+//     antisymmetric; for the energy, the pair sum of eq. 3.7 directly).
+//   - At any other points (tracers, grids): a gather over the cell-list slot ranges of each
+//     point, with d = (x - X_j) - s, bitwise Physics::min_image(x - X_j) for every pair within
+//     the support (cell_list.hpp).
+//   - force_brute_force, or too few cells: the O(N^2) loop over Physics::min_image separations.
+// The cell-list loops take two candidate pairs per step (simd::vec, kernels.hpp) with the
+// kernel inlined and no branch on data (pairs beyond the support or past a range end are masked
+// by a select). Summation order is fixed by the input (cell order, lane = slot offset in its
+// range modulo 2, lanes combined at the end), so results are deterministic; the paths differ
+// from each other and from brute force by round-off only (tests: 1e-13 of the largest value).
+// With OpenMP the loops are split among threads so that each output is still computed in the
+// same order (the sweep by phases of row stripes, cell_list and sph_model.cpp): results are
+// bitwise independent of the thread count. No allocation in gradient()/depth()/update() once
+// the buffers have grown.
 #include <cstddef>
 #include <span>
 #include <string>
@@ -46,6 +63,7 @@ class SphModel final : public Model {
              std::span<double> h) const override;
 
   // (c0/2) sum_k m_k hbar(X_k) over `massive` (the particles of the last update), eq. 3.7.
+  // Uses an internal buffer: not to be called concurrently on one model.
   double potential_energy(const Particles& massive) const override;
 
   double resolution_length() const override { return hs_; }
@@ -56,10 +74,13 @@ class SphModel final : public Model {
   const sph::CellList& cell_list() const { return cells_; }
 
  private:
+  // The points (x, y) are bitwise the positions given to the last update().
+  bool are_indexed_points(std::span<const double> x, std::span<const double> y) const;
   template <class K>
-  double depth_at(double x, double y) const;
+  void gradient_impl(std::span<const double> x, std::span<const double> y, std::span<double> gx,
+                     std::span<double> gy) const;
   template <class K>
-  void gradient_at(double x, double y, double& gx, double& gy) const;
+  void depth_impl(std::span<const double> x, std::span<const double> y, std::span<double> h) const;
 
   Physics physics_;
   SphOptions options_;
@@ -67,7 +88,15 @@ class SphModel final : public Model {
   double support_ = 0;
   bool force_brute_force_ = false;
   sph::CellList cells_;
-  std::vector<double> m_;  // masses of the indexed particles, input order
+  std::vector<double> m_;              // masses of the indexed particles, input order
+  std::vector<double> ms_;             // the same in slot order, padded with zeros
+  std::vector<double> raw_x_, raw_y_;  // positions given to update(), as given
+  // Scratch of the const evaluations (sized in update(); no allocation in gradient()/depth()):
+  // symmetric-sweep accumulators in slot order, and potential_energy()'s depths when it is not
+  // given the indexed particles. A model is therefore not to be evaluated from two threads at
+  // once (its loops use OpenMP themselves).
+  mutable std::vector<double> acc_x_, acc_y_;
+  mutable std::vector<double> scratch_;
 };
 
 }  // namespace kelvin
