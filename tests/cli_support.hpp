@@ -56,17 +56,7 @@ class KelvinCliTest : public ::testing::Test {
   }
 
   // Run kelvin with the given (already shell-quoted) argument string.
-  Result kelvin(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = shell_quote(KELVIN_EXE) + " " + args + " >" + shell_quote(out.string()) + " 2>" +
-                            shell_quote(err.string()) + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(out);
-    r.err = read_file(err);
-    return r;
-  }
+  Result kelvin(const std::string& args) { return kelvin_raw(shell_quote(KELVIN_EXE) + " " + args); }
 
   // Run an arbitrary shell command line (already quoted), capturing its output.
   Result kelvin_raw(const std::string& command) {

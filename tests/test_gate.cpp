@@ -12,25 +12,13 @@
 #include "solver/provenance.hpp"
 #include "studies/study_runner.hpp"
 #include "studies/study_spec.hpp"
+#include "study_support.hpp"
 
 using namespace kelvin::study;
 namespace fs = std::filesystem;
 
 namespace {
-
-StudyResult run_smoke(const std::string& name) {
-  const StudySpec spec = load_study(fs::path(KELVIN_SOURCE_DIR) / "studies" / (name + ".toml"), "smoke");
-  const auto cases = expand_cases(spec);
-  std::random_device rd;
-  const fs::path work = fs::temp_directory_path() / ("kelvin_gate_" + name + "_" + std::to_string(rd()));
-  const kelvin::Provenance prov = kelvin::collect_provenance({"test_gate"});
-  std::vector<CaseRecord> recs;
-  for (const auto& c : cases) recs.push_back(run_or_load_case(c, work, prov));
-  std::error_code ec;
-  fs::remove_all(work, ec);
-  return merge_study(spec, cases, recs, prov);
-}
-
+StudyResult run_smoke(const std::string& name) { return kelvin::testing::run_smoke_study(name); }
 }  // namespace
 
 TEST(Gate, CirculationIsSecondOrder) {
