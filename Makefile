@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 OUT   ?= out
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test gate reference study bench clean
+.PHONY: all deps configure build test gate sanitize reference study bench clean
 
 # The studies of reports/ (issue 3): `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
@@ -31,6 +31,15 @@ test: build
 # Only the CI gate: second-order circulation at smoke size and every negative control caught.
 gate: build
 	ctest --test-dir $(BUILD) --output-on-failure -L gate
+
+# The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer in its own build folder
+# (issue 7; about 12 min to build on 2 cores, 1 min to run). CI runs it after `make test`.
+ASAN_BUILD ?= build-asan
+sanitize:
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKELVIN_BUILD_BENCH=OFF \
+	  "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) --timeout 900
 
 # The reference case of METHOD 6 to T = 15 revolutions: diagnostics.csv, circulation.csv,
 # loops.csv and summary.json in $(OUT)/two_vortex/.
@@ -59,4 +68,4 @@ bench: build
 	mv reports/bench/.README.md.tmp reports/bench/README.md
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD)

@@ -98,9 +98,13 @@ TEST_F(Robustness, SigintDuringARunLeavesIncompleteOutputs) {
 TEST_F(Robustness, SigtermDuringAStudyKeepsFinishedCasesAndResumes) {
   const std::string spec = shell_quote((fs::path(KELVIN_SOURCE_DIR) / "studies" / "controls.toml").string());
   const fs::path out = dir_ / "study";
-  // Smoke cases take about 0.6-1.3 s each: SIGTERM after 2 s leaves one or two finished.
-  auto r = kelvin_raw("timeout --preserve-status -s TERM 2 " + shell_quote(KELVIN_EXE) + " study " + spec +
-                      " --size smoke -q --out " + shell_quote(out.string()));
+  // SIGTERM as soon as the first case record exists (polled; at most 5 minutes, for slow
+  // sanitizer builds), so one or a few cases are finished and the rest are not.
+  const std::string script =
+      shell_quote(KELVIN_EXE) + " study " + spec + " --size smoke -q --out " + shell_quote(out.string()) +
+      " & pid=$!; for i in $(seq 3000); do ls " + shell_quote((out / "cases").string()) +
+      "/*.json >/dev/null 2>&1 && break; sleep 0.1; done; kill -TERM $pid; wait $pid";
+  auto r = kelvin_raw("bash -c " + shell_quote(script));
   EXPECT_EQ(r.exit_code, 143) << r.err;
   std::size_t done = 0;
   for (const auto& e : fs::directory_iterator(out / "cases")) {
