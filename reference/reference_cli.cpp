@@ -92,17 +92,9 @@ int reference_main(int argc, char** argv) {
       return exit_usage;
     }
   }
-  if (out_dir.empty()) {
-    error("--out: the output directory must not be empty");
+  if (const std::string problem = kelvin::output_dir_problem(out_dir); !problem.empty()) {
+    error(problem);
     return exit_usage;
-  }
-  {
-    std::error_code ec;
-    auto st = fs::status(out_dir, ec);
-    if (fs::exists(st) && !fs::is_directory(st)) {
-      error("--out " + out_dir + ": exists and is not a directory");
-      return exit_usage;
-    }
   }
   if (!std::isfinite(alpha_dx) || alpha_dx < 0) {
     error("--alpha-dx " + fmt("%g", alpha_dx) + ": must be >= 0 (0: P = identity)");

@@ -1,6 +1,7 @@
 // Generation, storage and loading of the reference solution. See reference_data.hpp and
 // reference/README.md for the file format.
 #include "reference/reference_data.hpp"
+#include "solver/config_io.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -33,16 +34,6 @@ std::string num(double x) {
 
 bool is_vortex(InitialKind k) { return k == InitialKind::two_vortex || k == InitialKind::gaussian_vortex; }
 
-std::string kind_name(InitialKind k) {
-  switch (k) {
-    case InitialKind::two_vortex: return "two_vortex";
-    case InitialKind::gaussian_vortex: return "gaussian_vortex";
-    case InitialKind::wave: return "wave";
-    case InitialKind::taylor_green: return "taylor_green";
-    case InitialKind::rest: return "rest";
-  }
-  return "unknown";
-}
 
 long whole_steps(double t, double dt) { return std::llround(t / dt); }
 
@@ -82,7 +73,7 @@ nlohmann::json physics_json(const Physics& p) {
 nlohmann::json initial_json(const InitialOptions& ic) {
   nlohmann::json centres = nlohmann::json::array();
   for (const auto& c : ic.centres) centres.push_back({c[0], c[1]});
-  return {{"kind", kind_name(ic.kind)},
+  return {{"kind", std::string(to_string(ic.kind))},
           {"q_amp", ic.q_amp},
           {"sigma", ic.sigma},
           {"centres", centres},
@@ -209,7 +200,7 @@ ReferenceOptions resolve_reference_options(const RunConfig& cfg, const Reference
   ReferenceOptions o = in;
   const Physics& ph = cfg.physics;
   if (!is_vortex(cfg.initial.kind))
-    throw std::invalid_argument("reference: initial.kind = " + kind_name(cfg.initial.kind) +
+    throw std::invalid_argument("reference: initial.kind = " + std::string(to_string(cfg.initial.kind)) +
                                 " is not supported; the reference case is the balanced vortex pair (two_vortex)");
   if (!ph.periodic) throw std::invalid_argument("reference: the domain must be doubly periodic");
   if (o.n < 8 || o.n > 8192 || o.n % 2 != 0)

@@ -124,4 +124,13 @@ bool ensure_directory(const std::filesystem::path& dir) {
   return true;
 }
 
+std::string output_dir_problem(const std::filesystem::path& dir, std::string_view option) {
+  if (dir.empty()) return std::string(option) + ": the output directory must not be empty";
+  std::error_code ec;
+  const auto st = std::filesystem::status(dir, ec);
+  if (std::filesystem::exists(st) && !std::filesystem::is_directory(st))
+    return std::string(option) + " " + dir.string() + ": exists and is not a directory";
+  return {};
+}
+
 }  // namespace kelvin

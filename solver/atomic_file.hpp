@@ -28,4 +28,8 @@ void write_files_atomic(const std::filesystem::path& dir,
 // be created.
 bool ensure_directory(const std::filesystem::path& dir);
 
+// For command-line checks before any work: "" when `dir` is usable as an output folder (absent,
+// or a directory), else a message naming it ("--out X: exists and is not a directory").
+std::string output_dir_problem(const std::filesystem::path& dir, std::string_view option = "--out");
+
 }  // namespace kelvin

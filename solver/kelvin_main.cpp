@@ -26,6 +26,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "solver/atomic_file.hpp"
+
 #include "solver/config_io.hpp"
 #include "solver/progress.hpp"
 #include "solver/interrupt.hpp"
@@ -56,17 +58,9 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
     error(e.what());
     return exit_usage;
   }
-  if (out_dir.empty()) {
-    error("--out: the output directory must not be empty");
+  if (const std::string problem = kelvin::output_dir_problem(out_dir); !problem.empty()) {
+    error(problem);
     return exit_usage;
-  }
-  {
-    std::error_code ec;
-    auto st = fs::status(out_dir, ec);
-    if (fs::exists(st) && !fs::is_directory(st)) {
-      error("--out " + out_dir + ": exists and is not a directory");
-      return exit_usage;
-    }
   }
   const kelvin::Provenance prov = kelvin::collect_provenance(args);
   if (const std::string w = kelvin::check_time_step(cfg); !w.empty() && !quiet) std::cerr << "kelvin: " << w << "\n";

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <optional>
 
+#include "solver/atomic_file.hpp"
 #include "solver/interrupt.hpp"
 #include "solver/progress.hpp"
 #include "solver/provenance.hpp"
@@ -76,14 +77,11 @@ int run_study_command(const StudyCommand& cmd) {
     error("--out DIR is required to run or merge a study");
     return exit_usage;
   }
-  {
-    std::error_code ec;
-    for (const fs::path& p : {fs::path(cmd.out), work})
-      if (fs::exists(p, ec) && !fs::is_directory(p, ec)) {
-        error(p.string() + ": exists and is not a directory");
-        return exit_usage;
-      }
-  }
+  for (const fs::path& p : {fs::path(cmd.out), work})
+    if (const std::string problem = output_dir_problem(p, p == work ? "--work" : "--out"); !problem.empty()) {
+      error(problem);
+      return exit_usage;
+    }
   if (cmd.case_index >= static_cast<long>(cases.size())) {
     error("--case " + std::to_string(cmd.case_index) + " is out of range: this study has " +
           std::to_string(cases.size()) + " cases (0 to " + std::to_string(cases.size() - 1) + ")");
