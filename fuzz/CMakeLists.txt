@@ -1,0 +1,40 @@
+# libFuzzer targets for the parsers (issue 7): fuzz_config (case files and --set overrides) and
+# fuzz_study (study files). Only with -DKELVIN_FUZZ=ON and clang; `make fuzz` configures
+# build-fuzz/ that way, builds these two targets and runs them on fuzz/corpus/.
+#
+# The parser sources are compiled here a second time, into their own library, with
+# -fsanitize=fuzzer-no-link,address,undefined (coverage for libFuzzer, and the sanitizers), so that
+# the fuzz build compiles five files instead of the whole solver. Should config_io.cpp,
+# study_spec.cpp or what they call need another source file, add it to the list below.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "KELVIN_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++, "
+                      "got ${CMAKE_CXX_COMPILER_ID}")
+endif()
+
+set(KELVIN_FUZZ_SANITIZE address,undefined)
+set(KELVIN_FUZZ_COMPILE -fsanitize=fuzzer-no-link,${KELVIN_FUZZ_SANITIZE} -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer -g)
+
+add_library(kelvin_fuzz_parsers STATIC
+  ${PROJECT_SOURCE_DIR}/solver/atomic_file.cpp
+  ${PROJECT_SOURCE_DIR}/solver/config_io.cpp
+  ${PROJECT_SOURCE_DIR}/solver/integrators.cpp
+  ${PROJECT_SOURCE_DIR}/solver/stability.cpp
+  ${PROJECT_SOURCE_DIR}/studies/study_spec.cpp
+)
+# toml++ header-only here, not Debian's libtomlplusplus.so: that library is built by g++, and
+# clang's view of its types differs (toml::parse's table crashes at once in a clang build), and
+# header-only, the TOML parser itself is instrumented and fuzzed too.
+get_target_property(KELVIN_TOML_INCLUDE tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(kelvin_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_include_directories(kelvin_fuzz_parsers SYSTEM PUBLIC ${KELVIN_TOML_INCLUDE})
+target_compile_definitions(kelvin_fuzz_parsers PUBLIC TOML_HEADER_ONLY=1)
+target_compile_options(kelvin_fuzz_parsers PUBLIC ${KELVIN_FUZZ_COMPILE})
+target_link_libraries(kelvin_fuzz_parsers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+foreach(target fuzz_config fuzz_study)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE kelvin_fuzz_parsers)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,${KELVIN_FUZZ_SANITIZE})
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+endforeach()
