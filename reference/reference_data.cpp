@@ -152,12 +152,21 @@ nlohmann::json grid_json(const ReferenceSnapshot& s) {
 }
 
 std::string read_whole(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error("reference: cannot open " + p.string());
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (!in.good() && !in.eof()) throw std::runtime_error("reference: cannot read " + p.string());
-  return ss.str();
+  try {
+    return read_regular_file(p, "reference file", std::uintmax_t(4) << 30);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("reference: ") + e.what());
+  }
+}
+
+// A file named inside index.json or a sidecar: a plain name in the same folder, never a path
+// that leads out of it.
+std::filesystem::path inside(const std::filesystem::path& dir, const std::string& name, const std::string& where) {
+  const std::filesystem::path n(name);
+  if (name.empty() || n.is_absolute() || n.has_parent_path() || name == "." || name == "..")
+    throw std::runtime_error("reference: " + where + ": \"" + name +
+                             "\" is not a plain file name in the reference folder (no directories, no '..')");
+  return dir / n;
 }
 
 nlohmann::json read_json(const std::filesystem::path& p) {
@@ -432,7 +441,7 @@ ReferenceSnapshot load_reference_snapshot(const std::filesystem::path& sidecar) 
     s.y0 = g.at("y0").get<double>();
     if (s.m < 1 || s.m > 8192) throw std::runtime_error("grid.m out of range");
     const std::size_t mm = static_cast<std::size_t>(s.m) * s.m;
-    const std::filesystem::path data_path = sidecar.parent_path() / d.at("file").get<std::string>();
+    const std::filesystem::path data_path = inside(sidecar.parent_path(), d.at("file").get<std::string>(), where);
     const std::string bytes = read_whole(data_path);
     if (bytes.size() != d.at("bytes").get<std::size_t>() || bytes.size() != 4 * mm * 8)
       throw std::runtime_error(data_path.string() + " has " + std::to_string(bytes.size()) + " bytes, expected " +
@@ -476,7 +485,8 @@ ReferenceSet load_reference(const std::filesystem::path& dir) {
                              std::to_string(kFormatVersion) + " kelvin reference index");
   try {
     for (const auto& e : set.index.at("snapshots"))
-      set.snapshots.push_back(load_reference_snapshot(dir / e.at("sidecar").get<std::string>()));
+      set.snapshots.push_back(
+          load_reference_snapshot(inside(dir, e.at("sidecar").get<std::string>(), index_path.string())));
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error("reference: " + index_path.string() + ": malformed snapshot list: " + e.what());
   }

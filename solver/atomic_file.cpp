@@ -111,6 +111,61 @@ void write_files_atomic(const std::filesystem::path& dir,
   sync_directory(dir);
 }
 
+std::string read_regular_file(const std::filesystem::path& path, std::string_view what, std::uintmax_t max_bytes) {
+  const std::string head = path.string() + ": cannot read the " + std::string(what) + ": ";
+  auto kind = [](mode_t m) -> std::string {
+    if (S_ISDIR(m)) return "it is a directory";
+    if (S_ISFIFO(m)) return "it is a FIFO (named pipe), not a regular file";
+    if (S_ISCHR(m)) return "it is a character device, not a regular file";
+    if (S_ISBLK(m)) return "it is a block device, not a regular file";
+    if (S_ISSOCK(m)) return "it is a socket, not a regular file";
+    return "not a regular file";
+  };
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    const int e = errno;
+    throw std::runtime_error(head + (e == ENOENT ? std::string("no such file") : errno_text(e)));
+  }
+  if (!S_ISREG(st.st_mode)) throw std::runtime_error(head + kind(st.st_mode) + "; expected a regular file");
+  // O_NONBLOCK: should the path have been replaced by a FIFO since stat, open does not hang.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) throw std::runtime_error(head + errno_text(errno));
+  std::string text;
+  try {
+    if (::fstat(fd, &st) != 0) throw std::runtime_error(head + errno_text(errno));
+    if (!S_ISREG(st.st_mode)) throw std::runtime_error(head + kind(st.st_mode) + "; expected a regular file");
+    auto too_large = [&](std::uintmax_t n) {
+      return std::runtime_error(path.string() + ": the " + std::string(what) + " is too large (" +
+                                (n > max_bytes ? std::to_string(n) : "more than " + std::to_string(max_bytes)) +
+                                " bytes; at most " + std::to_string(max_bytes) + ")");
+    };
+    if (static_cast<std::uintmax_t>(st.st_size) > max_bytes) throw too_large(static_cast<std::uintmax_t>(st.st_size));
+    text.resize(static_cast<std::size_t>(st.st_size));
+    std::size_t got = 0;
+    for (;;) {  // up to one byte past the limit: a file that grows while read is caught too
+      if (got == text.size()) {
+        if (got > max_bytes) throw too_large(got);
+        text.resize(got + 4096);
+      }
+      const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        throw std::runtime_error(head + "read error: " + errno_text(errno));
+      }
+      if (n == 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    text.resize(got);
+    if (got > max_bytes) throw too_large(got);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+  if (text.empty()) throw std::runtime_error(path.string() + ": the " + std::string(what) + " is empty");
+  return text;
+}
+
 bool ensure_directory(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -125,11 +180,39 @@ bool ensure_directory(const std::filesystem::path& dir) {
 }
 
 std::string output_dir_problem(const std::filesystem::path& dir, std::string_view option) {
+  namespace fs = std::filesystem;
+  const std::string head = std::string(option) + " " + dir.string() + ": ";
   if (dir.empty()) return std::string(option) + ": the output directory must not be empty";
   std::error_code ec;
-  const auto st = std::filesystem::status(dir, ec);
-  if (std::filesystem::exists(st) && !std::filesystem::is_directory(st))
-    return std::string(option) + " " + dir.string() + ": exists and is not a directory";
+  const auto st = fs::status(dir, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(st)) return head + "exists and is not a directory";
+    if (::access(dir.c_str(), W_OK | X_OK) != 0) return head + "the directory is not writable: " + errno_text(errno);
+    return {};
+  }
+  // Absent: the nearest existing ancestor must be a directory in which we may create one.
+  // Probed with mkdir + rmdir of a hidden name, so nothing is left and a read-only file
+  // system or /proc is caught before the run rather than after it.
+  fs::path anc = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+  for (;;) {
+    const auto ast = fs::status(anc, ec);
+    if (fs::exists(ast)) {
+      if (!fs::is_directory(ast)) return head + "cannot be created: " + anc.string() + " is not a directory";
+      break;
+    }
+    if (!anc.has_parent_path() || anc.parent_path() == anc) {
+      anc = ".";
+      break;
+    }
+    anc = anc.parent_path();
+  }
+  const fs::path probe = anc / (".kelvin-probe." + std::to_string(::getpid()));
+  if (::mkdir(probe.c_str(), 0700) != 0) {
+    const int e = errno;
+    if (e != EEXIST) return head + "cannot be created in " + anc.string() + ": " + errno_text(e);
+  } else {
+    ::rmdir(probe.c_str());
+  }
   return {};
 }
 

@@ -74,6 +74,7 @@ struct RunConfig {
   bool allow_unstable = false;      // run even above the linear stability bound (stability.hpp)
   std::vector<double> output_times; // [time], increasing, each a whole number of steps
   int diagnostics_every = 1;        // steps between rows of diagnostics.csv
+  long checkpoint_every = 0;        // steps between checkpoints of `kelvin run` (0: none; solver/checkpoint.hpp)
   bool pv = true;                   // PV diagnostics at t = 0 and the output times
   int pv_grid = 0;                  // their grid, nodes per side; 0: hpm.grid
   int pv_grid_resolved() const { return pv_grid > 0 ? pv_grid : hpm.grid; }

@@ -11,6 +11,7 @@
 // every key checked for name, type, finiteness and range -> context defaults -> cross-field
 // rules. The first problem found is thrown as a ConfigError; nothing is half-applied.
 #include "solver/config_io.hpp"
+#include "solver/atomic_file.hpp"
 #include "solver/integrators.hpp"
 #include "solver/stability.hpp"
 
@@ -72,6 +73,27 @@ std::string trim(std::string_view s) {
   if (b == std::string_view::npos) return {};
   auto e = s.find_last_not_of(" \t\r\n");
   return std::string(s.substr(b, e - b + 1));
+}
+
+// Well-formed UTF-8 (no overlong forms, surrogates or code points above U+10FFFF). Names go into
+// the canonical JSON, and nlohmann::json::dump throws on anything else; a file's text is checked
+// by toml++, but --set values and file names are raw bytes (found by fuzz/fuzz_config.cpp).
+bool valid_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    const std::size_t n = b < 0x80 ? 0 : (b & 0xE0) == 0xC0 ? 1 : (b & 0xF0) == 0xE0 ? 2 : (b & 0xF8) == 0xF0 ? 3 : 4;
+    if (n == 4 || i + n >= s.size() + (n == 0 ? 1 : 0)) return false;
+    std::uint32_t c = n == 0 ? b : b & (0x3F >> n);
+    for (std::size_t k = 1; k <= n; ++k) {
+      const auto cb = static_cast<unsigned char>(s[i + k]);
+      if ((cb & 0xC0) != 0x80) return false;
+      c = (c << 6) | (cb & 0x3F);
+    }
+    static constexpr std::uint32_t min_of[] = {0, 0x80, 0x800, 0x10000};
+    if (c < min_of[n] || c > 0x10FFFF || (c >= 0xD800 && c <= 0xDFFF)) return false;
+    i += n + 1;
+  }
+  return true;
 }
 
 std::string lower(std::string_view s) {
@@ -445,6 +467,11 @@ const std::vector<Key>& schema() {
        "Steps between rows of diagnostics.csv (t = 0 and the last step are always written).",
        [](RunConfig& c, const Value& v) { c.diagnostics_every = static_cast<int>(v.integer); },
        [](const RunConfig& c) -> nlohmann::json { return c.diagnostics_every; }},
+      {"output", "checkpoint_every", Type::integer, "0", "steps", in(0, 1000000000), {},
+       "Steps between checkpoints (OUT/checkpoint.bin, written atomically) that `kelvin run ... --restart` "
+       "continues from to a bitwise identical result; 0: none (SIGINT/SIGTERM still write one).",
+       [](RunConfig& c, const Value& v) { c.checkpoint_every = static_cast<long>(v.integer); },
+       [](const RunConfig& c) -> nlohmann::json { return c.checkpoint_every; }},
       {"output", "snapshots", Type::real_list, "[] (none)", "as the output times", gt(0), {},
        "Times of field snapshots (NetCDF and gnuplot text of depth, velocity, PV, particles and tracers), "
        "in the unit of the output times (revolutions or time); each must be one of the output times.",
@@ -563,6 +590,7 @@ class Reader {
         for (char c : v.str)
           if (static_cast<unsigned char>(c) < 0x20)
             fail(&n, name + " = " + render(n) + " contains a control character");
+        if (!valid_utf8(v.str)) fail(&n, name + " = " + render(n) + " is not valid UTF-8");
         break;
       }
       case Type::choice: {
@@ -866,6 +894,7 @@ std::string default_name(std::string_view source) {
   if (stem.empty() || stem.size() > 200) return "case";
   for (char c : stem)
     if (static_cast<unsigned char>(c) < 0x20) return "case";
+  if (!valid_utf8(stem)) return "case";
   return stem;
 }
 
@@ -1208,24 +1237,15 @@ void validate_config(const RunConfig& cfg) {
 }
 
 RunConfig load_config(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-  namespace fs = std::filesystem;
   const std::string name = file.string();
-  std::error_code ec;
-  auto st = fs::status(file, ec);
-  if (ec || !fs::exists(st)) throw ConfigError(name + ": cannot open the case file: no such file");
-  if (fs::is_directory(st)) throw ConfigError(name + ": cannot read the case file: it is a directory");
-  if (!fs::is_regular_file(st)) throw ConfigError(name + ": cannot read the case file: not a regular file");
-  auto size = fs::file_size(file, ec);
-  if (ec) throw ConfigError(name + ": cannot read the case file: " + ec.message());
-  if (size > max_file_bytes)
-    throw ConfigError(name + ": the case file is too large (" + std::to_string(size) + " bytes; at most " +
-                      std::to_string(max_file_bytes) + ")");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError(name + ": cannot read the case file: permission denied or unreadable");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw ConfigError(name + ": cannot read the case file: read error");
+  std::string text;
+  try {
+    text = read_regular_file(file, "case file", max_file_bytes);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(e.what());
+  }
   if (text.find_first_not_of(" \t\r\n") == std::string::npos)
-    throw ConfigError(name + ": the case file is empty");
+    throw ConfigError(name + ": the case file is empty (only blanks); expected a TOML case file (`kelvin keys`)");
   return parse_config(text, name, overrides);
 }
 

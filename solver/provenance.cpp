@@ -2,6 +2,7 @@
 #include "solver/provenance.hpp"
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
 #include <ctime>
 
@@ -101,6 +102,28 @@ Provenance collect_provenance(const std::vector<std::string>& args) {
   p.date = utc_now_iso8601();
   p.host = host_name();
   return p;
+}
+
+const std::string& executable_hash() {
+  static const std::string h = [] {
+    std::FILE* f = std::fopen("/proc/self/exe", "rb");
+    if (!f) return std::string("unknown");
+    std::uint64_t acc = 0xcbf29ce484222325ull;
+    std::array<unsigned char, 1 << 16> buf;
+    std::size_t n;
+    while ((n = std::fread(buf.data(), 1, buf.size(), f)) > 0)
+      for (std::size_t i = 0; i < n; ++i) {
+        acc ^= buf[i];
+        acc *= 0x100000001b3ull;
+      }
+    const bool bad = std::ferror(f) != 0;
+    std::fclose(f);
+    if (bad) return std::string("unknown");
+    char out[17];
+    std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(acc));
+    return std::string(out);
+  }();
+  return h;
 }
 
 nlohmann::json to_json(const Provenance& p) {

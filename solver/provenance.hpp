@@ -35,6 +35,10 @@ std::string shell_join(const std::vector<std::string>& args);
 
 nlohmann::json to_json(const Provenance& p);
 
+// Content hash of the running executable (/proc/self/exe, FNV-1a 64), 16 hex digits, or
+// "unknown"; computed once per process. Checkpoints (solver/checkpoint.hpp) carry it.
+const std::string& executable_hash();
+
 // One "<prefix>key: value" line per field, each ending in '\n' (newlines inside values become
 // spaces). The default prefix "# " suits CSV; Markdown headers may pass another.
 std::string provenance_comment_lines(const Provenance& p, std::string_view prefix = "# ");

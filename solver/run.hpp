@@ -3,10 +3,12 @@
 // diagnostics, and return everything as a record. No I/O here; writers live in run_output.*.
 #include <cstddef>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "solver/config.hpp"
+#include "solver/particles.hpp"
 #include "solver/pv.hpp"
 #include "solver/snapshot.hpp"
 
@@ -61,11 +63,47 @@ struct RunRecord {
 // Called after every step with (steps done, steps total, simulated time).
 using ProgressFn = std::function<void(long, long, double)>;
 
+// Everything a run carries from one step to the next (checkpoint and restart, issue 7): the
+// state after `step` completed steps, the quantities fixed at t = 0 and the rows recorded so
+// far. Integrator scratch (the gradient Strang caches for the next step's first kick) is not
+// part of it: it is recomputed from the same positions on restart, with the same bits.
+struct RunState {
+  long step = 0;                 // completed steps; t = step * dt
+  Particles massive;             // x, y, u, v, m
+  Tracers tracers;               // x, y (unwrapped), u, v; rings as built from the configuration
+  double energy0 = 0;            // H(0)
+  double mass0 = 0;              // sum m at t = 0
+  std::vector<std::vector<double>> circulation0;  // C_M(0) per ring and sample_M
+  std::vector<double> pv_q0;     // q_k(0) of the PV diagnostics (empty without them)
+  std::vector<double> snapshot_q0;  // q_k(0) of the snapshot plotting grid (empty without snapshots)
+  RunRecord record;              // rows so far; record.config is not part of a checkpoint
+};
+
+// A restart state that does not fit the configuration (thrown by run_case before any step).
+class RestartMismatch : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct RunOptions {
+  ProgressFn progress;
+  // Continue from this state (written by on_checkpoint of a run of the same configuration and
+  // binary) instead of t = 0. The quantities at t = 0 are rebuilt from the configuration and
+  // must equal the stored ones bit for bit, else RestartMismatch is thrown before any step.
+  const RunState* resume = nullptr;
+  // Called with the live state every checkpoint_every completed steps (0: never; not after the
+  // last step) and once more when an interrupt request ends the run (the last completed step).
+  // An exception from it ends the run like a fault: complete = false, the reason in failure.
+  long checkpoint_every = 0;
+  std::function<void(const RunState&)> on_checkpoint;
+};
+
 // Validates nothing: the caller passes a configuration accepted by validate_config().
 // A numerical fault (non-finite state, an unusable depth) or an interrupt request
 // (solver/interrupt.hpp) ends the run early: the record then holds the diagnostics up to the
 // last good step, complete = false and the reason; nothing is thrown for those.
 RunRecord run_case(const RunConfig& cfg, const ProgressFn& progress = {});
+RunRecord run_case(const RunConfig& cfg, const RunOptions& options);
 
 }  // namespace kelvin
 

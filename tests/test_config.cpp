@@ -374,6 +374,23 @@ TEST(Config, ValidateConfigBuiltInCode) {
   EXPECT_THROW(kelvin::validate_config(bad), ConfigError);
 }
 
+// Found by fuzz/fuzz_config.cpp: a --set value (raw command-line bytes, unlike the file's text,
+// which toml++ checks) or a file name that is not valid UTF-8 was accepted as case.name, and then
+// config_hash / config_to_json(...).dump() threw nlohmann::json::type_error, not a ConfigError.
+TEST(Config, NamesMustBeValidUtf8) {
+  expect_error(k_minimal, {"case.name", "not valid UTF-8"}, {"case.name=caf\xc3"});
+  expect_error(k_minimal, {"case.name", "not valid UTF-8"}, {"case.name=\xff\xfe"});
+  expect_error(k_minimal, {"case.name", "not valid UTF-8"}, {"case.name=\xc0\xaf"});      // overlong '/'
+  expect_error(k_minimal, {"case.name", "not valid UTF-8"}, {"case.name=\xed\xa0\x80"});  // a surrogate
+  const auto ok = parse_config(k_minimal, "case.toml", {"case.name=\xe6\x97\xa5 \xe2\x86\x92 run"});
+  EXPECT_EQ(ok.name, "\xe6\x97\xa5 \xe2\x86\x92 run");
+  EXPECT_EQ(kelvin::config_hash(ok).size(), 16u);
+  // A file name that is not UTF-8 gives the default name "case" instead of its stem.
+  const auto c = parse_config(k_minimal, "bad\xff.toml");
+  EXPECT_EQ(c.name, "case");
+  EXPECT_EQ(kelvin::config_hash(c).size(), 16u);
+}
+
 TEST(Config, ReadmeKeyTableIsCurrent) {
   // README.md embeds `kelvin keys` between markers; a key added or changed in the schema must
   // be documented there too (regenerate: see the README section "Case-file keys").

@@ -8,6 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "cli_support.hpp"
 #include "solver/interrupt.hpp"
 #include "solver/run.hpp"
@@ -119,4 +122,127 @@ TEST_F(Robustness, SigtermDuringAStudyKeepsFinishedCasesAndResumes) {
   for (std::size_t p = r.err.find("reused"); p != std::string::npos; p = r.err.find("reused", p + 1)) ++reused;
   EXPECT_EQ(reused, done) << r.err;
   EXPECT_TRUE(fs::exists(out / "gate.json"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Input files and output paths (issue 7, "Input").
+
+namespace {
+struct BadFile {
+  std::string label;
+  fs::path path;
+  std::string fragment;  // must appear in stderr
+};
+}  // namespace
+
+// Case and study files that are empty, blank, over the 1 MiB limit, missing, directories (also
+// through a symlink), FIFOs, devices (/dev/zero, /dev/stdin) or unreadable: exit 2, a message
+// naming the file and what was expected, no output folder.
+TEST_F(Robustness, BadCaseAndStudyFilesAreRefused) {
+  std::vector<BadFile> bad;
+  bad.push_back({"empty", file("empty.toml", ""), "is empty"});
+  bad.push_back({"blank", file("blank.toml", " \n\t\n\n"), "is empty"});
+  bad.push_back({"huge", file("huge.toml", std::string((1u << 20) + 1, '#')), "too large"});
+  bad.push_back({"missing", dir_ / "missing.toml", "no such"});
+  fs::create_directory(dir_ / "a_dir.toml");
+  bad.push_back({"directory", dir_ / "a_dir.toml", "it is a directory"});
+  fs::create_directory_symlink(dir_ / "a_dir.toml", dir_ / "link_to_dir.toml");
+  bad.push_back({"symlink_to_directory", dir_ / "link_to_dir.toml", "it is a directory"});
+  ASSERT_EQ(::mkfifo((dir_ / "fifo.toml").c_str(), 0644), 0);
+  bad.push_back({"fifo", dir_ / "fifo.toml", "FIFO"});
+  bad.push_back({"dev_zero", "/dev/zero", "character device"});
+  bad.push_back({"dev_stdin", "/dev/stdin", "not a regular file"});  // stdin is /dev/null here
+  const fs::path locked = file("locked.toml", "[output]\ntimes = [0.02]\n");
+  fs::permissions(locked, fs::perms::none);
+  const bool root = ::geteuid() == 0;  // root reads it anyway: then only the others are tried
+  if (!root) bad.push_back({"unreadable", locked, "Permission denied"});
+  int tried = 0;
+  for (const auto& b : bad)
+    for (const char* cmd : {"run", "study"}) {
+      SCOPED_TRACE(b.label + std::string(" via kelvin ") + cmd);
+      const fs::path out = dir_ / ("out_" + b.label + "_" + cmd);
+      const auto r = kelvin(std::string(cmd) + " " + shell_quote(b.path.string()) + " --out " + shell_quote(out.string()) +
+                            " -q");
+      ++tried;
+      EXPECT_EQ(r.exit_code, 2) << r.err;
+      EXPECT_NE(r.err.find(b.path.string()), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find(b.fragment), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find(std::string(cmd) == "run" ? "case file" : "study file"), std::string::npos) << r.err;
+      EXPECT_FALSE(fs::exists(out)) << "output written";
+    }
+  EXPECT_EQ(tried, 2 * static_cast<int>(bad.size()));
+  fs::permissions(locked, fs::perms::owner_all);
+}
+
+// A variant name becomes a folder under OUT/snapshots/: one that would leave it is refused.
+TEST_F(Robustness, StudyNamesThatWouldLeaveTheOutputFolderAreRefused) {
+  const std::string case_path = (fs::path(KELVIN_SOURCE_DIR) / "studies" / "two_vortex.toml").string();
+  auto study = [&](const std::string& name, const std::string& variant) {
+    return "[study]\nname = \"" + name + "\"\ncase = \"" + case_path +
+           "\"\n[[axes]]\nname = \"M\"\nvalues = [100, 200, 400]\n[[variants]]\nname = \"" + variant +
+           "\"\n[[fits]]\nquantity = \"circulation\"\naxis = \"M\"\norder = 2\n";
+  };
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"s", "../escape"}, {"s", "/tmp/abs"}, {"s", ".."}, {"s", ".hidden"}, {"s", "a\\\\b"},
+      {"../up", "v"},     {"a/b", "v"},
+  };
+  int i = 0;
+  for (const auto& [name, variant] : bad) {
+    SCOPED_TRACE(name + " / " + variant);
+    const fs::path spec = file("bad_" + std::to_string(i) + ".toml", study(name, variant));
+    const fs::path out = dir_ / ("out_" + std::to_string(i++));
+    const auto r = kelvin("study " + shell_quote(spec.string()) + " --out " + shell_quote(out.string()) + " --list");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(name == "s" ? "variants[0].name" : "study.name"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  // The same file with a plain variant name is fine.
+  const fs::path good = file("good.toml", study("s", "sph-h2.5"));
+  const auto r = kelvin("study " + shell_quote(good.string()) + " --count");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
+// --out (run, study, reference) and --work that cannot be used: exit 2 before any work,
+// nothing written. An existing output folder with other files is used; those files stay.
+TEST_F(Robustness, OutputPathsThatCannotBeUsedAreRefused) {
+  const fs::path tiny = case_file("tiny", "[particles]\nn = 16\n[hpm]\ngrid = 8\n[[rings]]\nM = 16\n"
+                                          "[time]\ndt = 0.01\n[output]\ntimes = [0.02]\n");
+  const fs::path a_file = file("a_file", "keep me");
+  const std::string spec = shell_quote((fs::path(KELVIN_SOURCE_DIR) / "studies" / "circulation.toml").string());
+  struct BadOut {
+    std::string args, fragment;
+  };
+  const std::string under_file = shell_quote((a_file / "sub").string());
+  const std::vector<BadOut> bad = {
+      {"run " + shell_quote(tiny.string()) + " --out " + shell_quote(a_file.string()), "exists and is not a directory"},
+      {"run " + shell_quote(tiny.string()) + " --out " + under_file, "is not a directory"},
+      {"run " + shell_quote(tiny.string()) + " --out " + shell_quote((a_file / "x" / "y").string()), "is not a directory"},
+      {"run " + shell_quote(tiny.string()) + " --out /proc/kelvin_no_such_dir", "cannot be created"},
+      {"run " + shell_quote(tiny.string()) + " --out ''", "must not be empty"},
+      {"study " + spec + " --size smoke --out " + under_file, "--out"},
+      {"study " + spec + " --size smoke --out " + shell_quote((dir_ / "s").string()) + " --work " + under_file, "--work"},
+      {"study " + spec + " --size smoke --out /proc/kelvin_no_such_dir", "cannot be created"},
+      {"reference --out " + under_file + " --n 16 --revolutions 0.01", "is not a directory"},
+  };
+  for (const auto& b : bad) {
+    SCOPED_TRACE(b.args);
+    const auto r = kelvin(b.args + " -q");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(b.fragment), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(read_file(a_file), "keep me");
+  EXPECT_FALSE(fs::exists(dir_ / "s"));
+  EXPECT_FALSE(fs::exists("/proc/kelvin_no_such_dir"));
+  // An existing folder holding unrelated files: kelvin writes its own files and leaves the rest.
+  const fs::path used = dir_ / "used";
+  fs::create_directories(used / "sub");
+  kelvin::testing::write_text(used / "notes.txt", "mine");
+  kelvin::testing::write_text(used / "sub" / "data.csv", "1,2\n");
+  const auto r = kelvin("run " + shell_quote(tiny.string()) + " --out " + shell_quote(used.string()) + " -q");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_file(used / "notes.txt"), "mine");
+  EXPECT_EQ(read_file(used / "sub" / "data.csv"), "1,2\n");
+  EXPECT_TRUE(fs::exists(used / "summary.json"));
+  for (const auto& e : fs::directory_iterator(used))
+    EXPECT_EQ(e.path().filename().string().find(".kelvin-probe"), std::string::npos) << e.path();
 }
