@@ -7,6 +7,7 @@ add_library(kelvin_study
   study_runner.cpp
   study_cli.cpp
   report.cpp
+  work_precision.cpp
 )
 target_include_directories(kelvin_study PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kelvin_study PUBLIC kelvin_solver kelvin_reference GSL::gsl nlohmann_json::nlohmann_json CLI11::CLI11

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "solver/atomic_file.hpp"
+#include "studies/work_precision.hpp"
 
 namespace kelvin::study {
 namespace {
@@ -102,6 +104,7 @@ struct Study {
   std::vector<Figure> figures;
   std::string figures_time;  // figures.txt, or empty
   std::string report_md;     // report.md, or empty
+  std::optional<WorkPrecisionTable> work_precision;  // work_precision.json, when present
   std::vector<std::string> files;  // the study's files, for links
   double compute_seconds = NAN;
 };
@@ -169,6 +172,13 @@ Study read_study(const fs::path& dir, std::vector<std::string>* notes) {
   }
   if (s.figures.empty() && notes) notes->push_back(s.name + ": no figures (run studies/figures/make_figures.sh)");
   if (fs::is_regular_file(dir / "report.md")) s.report_md = read_text(dir / "report.md");
+  if (fs::is_regular_file(dir / "work_precision.json")) {
+    try {
+      s.work_precision = work_precision_from_json(json::parse(read_text(dir / "work_precision.json")));
+    } catch (const std::exception& e) {
+      throw std::runtime_error((dir / "work_precision.json").string() + ": " + e.what());
+    }
+  }
   return s;
 }
 
@@ -457,6 +467,15 @@ std::string render_reports_readme(const fs::path& reports_dir, const Provenance&
               (f.caption.empty() ? std::string("(no caption file)") : f.caption) + "\n\n";
       }
       if (!s.figures_time.empty()) md += "Drawn by `studies/figures/" + s.name + ".gp`: " + s.figures_time + ".\n\n";
+    }
+    if (s.work_precision && !s.work_precision->rows.empty()) {
+      const WorkPrecisionTable& wp = *s.work_precision;
+      md += "### Work precision\n\n";
+      md += "Error against cost for every (N, M) of the study: which particle count and loop resolution reach a "
+            "target accuracy most cheaply (`work_precision.md`, `.csv`, `.tex`, `.json`; figure `work_precision.png`). " +
+            reading_paragraph(wp) + "\n\n";
+      for (const auto& n : wp.notes) md += n + "\n\n";
+      md += work_precision_markdown_rows(wp) + "\n";
     }
     const std::string ft = fits_table(s);
     if (!ft.empty()) md += "### Fitted orders\n\n" + ft + "\n";

@@ -9,7 +9,8 @@
 // and description (convergence.json "title", "notes"), a paragraph with its numbers (fitted
 // orders with 95% CI and levels used, per quantity, variant and output time; expected
 // orders; gate verdicts from gate.json), every figure (DIR/<study>/*.png, each with its
-// one-line caption <stem>.txt written by studies/figures/*.gp), the fitted-order, gate and
+// one-line caption <stem>.txt written by studies/figures/*.gp), the work-precision table with
+// how to read it (work_precision.json, when the study has [work_precision]), the fitted-order, gate and
 // case tables, the command that made it and its provenance (convergence.json "provenance"),
 // links to the study's files, and every table of its report.md in a collapsed <details>
 // block. A summary table of all studies with their compute time (the cases' wall seconds,

@@ -13,12 +13,14 @@
 #include <set>
 #include <sstream>
 
+#include "solver/threads.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/config_io.hpp"
 #include "solver/snapshot_io.hpp"
 #include "solver/integrators.hpp"
 #include "reference/reference_data.hpp"
 #include "studies/convergence_writers.hpp"
+#include "studies/work_precision.hpp"
 
 namespace kelvin::study {
 
@@ -118,6 +120,7 @@ CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Prove
   r.binary = binary_hash();
   r.variant = c.variant;
   r.label = c.label;
+  r.role = c.role;
   r.axis_values = c.axis_values;
   r.config = config_to_json(rec.config);
   r.provenance = kelvin::to_json(prov);
@@ -217,6 +220,7 @@ nlohmann::json to_json(const CaseRecord& r) {
   j["binary"] = r.binary;
   j["variant"] = r.variant;
   j["label"] = r.label;
+  j["role"] = r.role;
   j["axis_values"] = nlohmann::json::array();
   for (const auto& [k, v] : r.axis_values) j["axis_values"].push_back({k, v});
   j["config"] = r.config;
@@ -255,6 +259,7 @@ CaseRecord case_record_from_json(const nlohmann::json& j) {
   r.binary = j.at("binary").get<std::string>();
   r.variant = j.at("variant").get<std::string>();
   r.label = j.at("label").get<std::string>();
+  r.role = j.value("role", std::string());
   for (const auto& a : j.at("axis_values")) r.axis_values.emplace_back(a.at(0).get<std::string>(), a.at(1).get<double>());
   r.config = j.at("config");
   r.provenance = j.at("provenance");
@@ -292,8 +297,11 @@ std::optional<CaseRecord> load_case_record(const std::filesystem::path& work, co
   try {
     CaseRecord r = case_record_from_json(nlohmann::json::parse(in));
     if (r.hash != c.hash || r.binary != binary_hash()) return std::nullopt;  // another build: recompute
+    // Another thread count: spreading sums in another order, so the bits differ (threads.hpp).
+    if (r.provenance.value("threads", 1) != solver_threads()) return std::nullopt;
     r.label = c.label;  // labels are presentation, not identity
     r.variant = c.variant;
+    r.role = c.role;
     return r;
   } catch (const std::exception&) {
     return std::nullopt;  // unreadable or from an older format: recompute
@@ -413,9 +421,13 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
   }
   if (!spec.description.empty()) table.add_note(spec.description);
 
+  // Timing cases (work precision) carry one M each and a short run: they are not fitted.
+  std::vector<CaseRecord> fitted;
+  for (const auto& r : res.records)
+    if (r.role != "timing") fitted.push_back(r);
   for (const FitSpec& f : spec.fits) {
     if (f.axis == "M") {
-      for (const auto& r : res.records) {
+      for (const auto& r : fitted) {
         std::string label = r.variant;
         const std::string extra = axes_label(r, "M");
         if (!extra.empty()) label += (label.empty() ? "" : " ") + extra;
@@ -447,7 +459,7 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
       // Group the cases that differ only in the fit axis.
       std::map<std::string, std::vector<const CaseRecord*>> groups;
       std::vector<std::string> order;
-      for (const auto& r : res.records) {
+      for (const auto& r : fitted) {
         std::string label = r.variant;
         const std::string extra = axes_label(r, f.axis);
         if (!extra.empty()) label += (label.empty() ? "" : " ") + extra;
@@ -477,6 +489,10 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
       }
     }
   }
+
+  if (spec.work_precision.enabled)
+    res.work_precision = std::make_shared<const WorkPrecisionTable>(
+        build_work_precision(spec, res.records, table.provenance(), prov.threads));
 
   if (spec.gate.enabled) {
     const auto analyses = table.analyze();
@@ -626,6 +642,17 @@ std::vector<std::string> write_study_outputs(const std::filesystem::path& out, c
     report += "## Gate\n\n" + gate_md(spec, result) + "\n";
     files.emplace_back("gate.md", gate_md(spec, result));
     files.emplace_back("gate.json", gate_json(spec, result).dump(2) + "\n");
+  }
+  if (result.work_precision) {
+    const WorkPrecisionTable& wp = *result.work_precision;
+    files.emplace_back("work_precision.md", format_work_precision_markdown(wp));
+    files.emplace_back("work_precision.csv", format_work_precision_csv(wp));
+    files.emplace_back("work_precision.tex", format_work_precision_latex(wp));
+    files.emplace_back("work_precision.json", format_work_precision_json(wp));
+    files.emplace_back("work_precision.dat", format_work_precision_plot(wp));
+    report += "## Work precision\n\n";
+    for (const auto& n : wp.notes) report += n + "\n\n";
+    report += work_precision_markdown_rows(wp) + "\n" + reading_paragraph(wp) + "\n\n";
   }
   report += "## Cases\n\n" + cases_md(result) + "\n## Convergence\n\n" + conv_md;
   files.emplace_back("report.md", report);

@@ -2,13 +2,15 @@
 // Running a study (issue 3 item 5): every case is independent. A case's record is stored as
 // <work>/<config hash>.json the moment it finishes (atomically), so an interrupted study
 // resumes, and cases can run in any order or in parallel (make -j, GNU parallel, job arrays).
-// A record is reused only when it was made by the same binary (its content hash): results of
-// another build are recomputed, never mixed in silently. Merging reads all records, builds the
+// A record is reused only when it was made by the same binary (its content hash) on the same
+// number of threads: results of another build or thread count are recomputed, never mixed in
+// silently. Merging reads all records, builds the
 // one convergence table and the case table, evaluates the gate, and writes the report files.
 #include <cstddef>
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +31,7 @@ namespace kelvin::study {
 // What a study keeps of one run: everything the fits and tables read, nothing more.
 struct CaseRecord {
   std::string hash, binary, variant, label;
+  std::string role;  // as CaseSpec::role: "" a case of the fits, "timing" a work-precision timing case
   std::vector<std::pair<std::string, double>> axis_values;
   nlohmann::json config, provenance;
   double revolution_period = 0;
@@ -87,21 +90,26 @@ struct GateVerdict {
   std::string detail;
 };
 
+struct WorkPrecisionTable;  // studies/work_precision.hpp
+
 struct StudyResult {
   ConvergenceTable table;
   std::vector<CaseRecord> records;  // in case order
   std::vector<GateVerdict> gate;
+  // With [work_precision]: the work-precision table (its rows empty otherwise).
+  std::shared_ptr<const WorkPrecisionTable> work_precision;
   bool gate_ok() const;
 };
 
-// Build the convergence table (and gate verdicts) from the records of every case; throws
+// Build the convergence table (and gate verdicts, and with [work_precision] the work-precision
+// table) from the records of every case (timing cases are not fitted); throws
 // StudyError naming the missing cases if any record is absent.
 StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& cases,
                         const std::vector<CaseRecord>& records, const Provenance& prov);
 
 // Render and write every report file of the study into `out` (atomically, all or none):
 // errors.csv, fits.csv, cases.csv, convergence.{md,tex,json}, gate.{md,json} (with a gate),
-// and report.md.
+// work_precision.{md,csv,tex,json,dat} (with [work_precision]), and report.md.
 // With `work`, the cases' snapshot text files are copied into out/snapshots/ (one folder per
 // case label when the study has several cases).
 std::vector<std::string> write_study_outputs(const std::filesystem::path& out, const StudySpec& spec,

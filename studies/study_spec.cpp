@@ -9,6 +9,7 @@
 
 #include <toml++/toml.h>
 
+#include "solver/atomic_file.hpp"
 #include "solver/config_io.hpp"
 #include "studies/convergence.hpp"
 
@@ -200,13 +201,17 @@ const AxisSpec* StudySpec::axis(const std::string& n) const {
 
 StudySpec load_study(const std::filesystem::path& file, const std::string& size) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw StudyError(file.string() + ": no such study file (or not a regular file)");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw StudyError(file.string() + ": cannot be read");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_study(ss.str(), file, size);
+  if (!std::filesystem::exists(std::filesystem::status(file, ec)))
+    throw StudyError(file.string() + ": no such study file");
+  std::string text;
+  try {
+    text = read_regular_file(file, "study file", std::uintmax_t(1) << 20);  // a study file is a page of text
+  } catch (const std::runtime_error& e) {
+    throw StudyError(e.what());
+  }
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw StudyError(file.string() + ": the study file is empty (only blanks); expected a TOML study file");
+  return parse_study(text, file, size);
 }
 
 StudySpec parse_study(std::string_view text, const std::filesystem::path& file, const std::string& size) {
@@ -225,7 +230,7 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
   s.file = file;
   s.size = size;
   TableReader top(root, "", fname);
-  top.check_unknown({"study", "axes", "variants", "fits", "gate", "smoke", "reference"});
+  top.check_unknown({"study", "axes", "variants", "fits", "gate", "smoke", "reference", "work_precision"});
 
   {
     TableReader r(*sub_table(root, "study", fname, true), "study", fname);
@@ -273,6 +278,11 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
       VariantSpec v;
       v.name = r.str("name", "", true);
       if (!names.insert(v.name).second) r.fail("name", "= \"" + v.name + "\" appears twice");
+      // The name labels files and a folder under OUT/snapshots/: it must stay a plain name there.
+      if (v.name.find_first_of("/\\") != std::string::npos || (!v.name.empty() && v.name[0] == '.') ||
+          std::any_of(v.name.begin(), v.name.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20; }))
+        r.fail("name", "= \"" + v.name + "\" must not contain '/', '\\' or control characters nor start with '.' "
+                       "(it names a folder inside the output folder)");
       v.set = r.strings("set");
       v.expect = r.str("expect", "pass");
       if (v.expect != "pass" && v.expect != "fail" && v.expect != "any")
@@ -345,6 +355,14 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
                     "with `kelvin reference` (see reference/README.md)");
   }
 
+  if (const toml::table* wp = sub_table(root, "work_precision", fname, false)) {
+    TableReader r(*wp, "work_precision", fname);
+    s.work_precision.enabled = true;
+    s.work_precision.timing_revolutions = r.number("timing_revolutions", s.work_precision.timing_revolutions);
+    r.check_unknown({"timing_revolutions"});
+    if (!(s.work_precision.timing_revolutions > 0)) r.fail("timing_revolutions", "must be > 0 (revolutions)");
+  }
+
   if (const toml::table* sm = sub_table(root, "smoke", fname, false)) {
     TableReader r(*sm, "smoke", fname);
     std::vector<std::string> allowed = {"set"};
@@ -362,6 +380,8 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
 
   if (s.axes.empty()) throw StudyError(fname + ": a study needs at least one [[axes]] table (M, dt or N)");
   if (s.fits.empty()) throw StudyError(fname + ": a study needs at least one [[fits]] table");
+  if (s.work_precision.enabled && (!s.axis("M") || !s.axis("N")))
+    throw StudyError(fname + ": [work_precision] needs both an M and an N axis (error against M, cost against N)");
   return s;
 }
 
@@ -381,63 +401,83 @@ std::vector<CaseSpec> expand_cases(const StudySpec& spec) {
       }
     combos = next;
   }
+  std::vector<double> m_levels;
+  if (const AxisSpec* m = spec.axis("M")) {
+    m_levels = m->values;
+    std::sort(m_levels.begin(), m_levels.end());
+  }
+  // One case: the variant, the inter-case axis values, and the ring: every M level sub-sampled
+  // from one ring of the finest M (a study case), or a ring of exactly `timing_M` tracers
+  // (a work-precision timing case, run for timing_revolutions).
   std::vector<CaseSpec> cases;
-  for (const auto& var : spec.variants)
-    for (const auto& combo : combos) {
-      CaseSpec c;
-      c.index = cases.size();
-      c.variant = var.name;
-      c.axis_values = combo;
-      c.overrides = spec.set;
-      for (const auto& x : var.set) c.overrides.push_back(x);
-      if (const AxisSpec* m = spec.axis("M")) {
-        std::vector<double> v = m->values;
-        std::sort(v.begin(), v.end());
-        std::string list;
-        for (double x : v) list += (list.empty() ? "" : ",") + std::to_string(static_cast<long>(x));
-        c.overrides.push_back("rings[0].M=" + std::to_string(static_cast<long>(v.back())));
-        c.overrides.push_back("rings[0].sample_M=[" + list + "]");
-      }
-      std::string label = var.name;
-      for (const auto& [name, value] : combo) {
-        if (name == "dt") c.overrides.push_back("time.dt=" + fmt(value));
-        if (name == "N") {
-          const auto n = static_cast<long>(value);
-          c.overrides.push_back("particles.n=" + std::to_string(n));
-          const AxisSpec* ax = spec.axis("N");
-          if (ax->grid_rule == "ppc") {
-            const long side = std::lround(std::sqrt(static_cast<double>(ax->ppc)));
-            c.overrides.push_back("hpm.grid=" + std::to_string(n / side));
-          }
+  auto add_case = [&](const VariantSpec& var, const std::vector<std::pair<std::string, double>>& combo,
+                      long timing_M) {
+    const bool timing = timing_M > 0;
+    CaseSpec c;
+    c.index = cases.size();
+    c.variant = var.name;
+    c.axis_values = combo;
+    c.role = timing ? "timing" : "";
+    c.overrides = spec.set;
+    for (const auto& x : var.set) c.overrides.push_back(x);
+    if (timing) {
+      c.overrides.push_back("rings[0].M=" + std::to_string(timing_M));
+      c.overrides.push_back("rings[0].sample_M=[" + std::to_string(timing_M) + "]");
+      c.overrides.push_back("output.revolutions=[" + fmt(spec.work_precision.timing_revolutions) + "]");
+      c.axis_values.emplace_back("M", static_cast<double>(timing_M));
+    } else if (!m_levels.empty()) {
+      std::string list;
+      for (double x : m_levels) list += (list.empty() ? "" : ",") + std::to_string(static_cast<long>(x));
+      c.overrides.push_back("rings[0].M=" + std::to_string(static_cast<long>(m_levels.back())));
+      c.overrides.push_back("rings[0].sample_M=[" + list + "]");
+    }
+    std::string label = var.name;
+    for (const auto& [name, value] : combo) {
+      if (name == "dt") c.overrides.push_back("time.dt=" + fmt(value));
+      if (name == "N") {
+        const auto n = static_cast<long>(value);
+        c.overrides.push_back("particles.n=" + std::to_string(n));
+        const AxisSpec* ax = spec.axis("N");
+        if (ax->grid_rule == "ppc") {
+          const long side = std::lround(std::sqrt(static_cast<double>(ax->ppc)));
+          c.overrides.push_back("hpm.grid=" + std::to_string(n / side));
         }
-        label += (label.empty() ? "" : " ") + name + "=" + fmt(value);
       }
-      c.label = label.empty() ? spec.name : label;
+      label += (label.empty() ? "" : " ") + name + "=" + fmt(value);
+    }
+    if (timing) label += (label.empty() ? "" : " ") + ("M=" + std::to_string(timing_M) + " timing");
+    c.label = label.empty() ? spec.name : label;
+    try {
+      c.config = load_config(spec.case_file, c.overrides);
+    } catch (const std::exception& e) {
+      throw StudyError(spec.file.string() + ": case " + std::to_string(c.index) + " (" + c.label +
+                       "): " + e.what());
+    }
+    if (spec.axis("M") && c.config.rings.empty())
+      throw StudyError(spec.file.string() + ": the M axis needs a ring in the base case " + spec.case_file.string());
+    if (spec.reference.enabled && !timing) {
+      // A snapshot at the reference time on the run's own PV grid (load once more with it).
+      std::ostringstream os;
+      os.precision(17);
+      os << "output.snapshots=[" << spec.reference.revolutions << "]";
+      c.overrides.push_back(os.str());
+      c.overrides.push_back("output.snapshot_grid=" + std::to_string(c.config.pv_grid_resolved()));
       try {
         c.config = load_config(spec.case_file, c.overrides);
       } catch (const std::exception& e) {
         throw StudyError(spec.file.string() + ": case " + std::to_string(c.index) + " (" + c.label +
-                         "): " + e.what());
+                         "), with the reference snapshot: " + e.what());
       }
-      if (spec.axis("M") && c.config.rings.empty())
-        throw StudyError(spec.file.string() + ": the M axis needs a ring in the base case " + spec.case_file.string());
-      if (spec.reference.enabled) {
-        // A snapshot at the reference time on the run's own PV grid (load once more with it).
-        std::ostringstream os;
-        os.precision(17);
-        os << "output.snapshots=[" << spec.reference.revolutions << "]";
-        c.overrides.push_back(os.str());
-        c.overrides.push_back("output.snapshot_grid=" + std::to_string(c.config.pv_grid_resolved()));
-        try {
-          c.config = load_config(spec.case_file, c.overrides);
-        } catch (const std::exception& e) {
-          throw StudyError(spec.file.string() + ": case " + std::to_string(c.index) + " (" + c.label +
-                           "), with the reference snapshot: " + e.what());
-        }
-      }
-      c.hash = config_hash(c.config);
-      cases.push_back(std::move(c));
     }
+    c.hash = config_hash(c.config);
+    cases.push_back(std::move(c));
+  };
+  for (const auto& var : spec.variants)
+    for (const auto& combo : combos) add_case(var, combo, 0);
+  if (spec.work_precision.enabled)
+    for (const auto& var : spec.variants)
+      for (const auto& combo : combos)
+        for (double m : m_levels) add_case(var, combo, static_cast<long>(m));
   return cases;
 }
 

@@ -14,6 +14,10 @@
 //   [gate]             quantity, axis, revolutions, low, high: the two-sided order gate
 //   [smoke]            set (extra overrides) and replacement axis values, e.g. M = [...],
 //                      for the smoke size that runs in the test suite
+//   [work_precision]   timing_revolutions: with both an M and an N axis, one extra "timing"
+//                      case per variant, N and M: N particles and a ring of exactly M tracers
+//                      (its own ring, not sub-sampled), run for timing_revolutions; the merge
+//                      then writes the work-precision table (studies/work_precision.hpp)
 //
 // Cases are the variants times the product of the inter-case axes (dt, N). Every key is
 // validated; errors name the file, the key and what is allowed.
@@ -74,6 +78,14 @@ struct ReferenceSpec {
   double revolutions = 3;
 };
 
+// The work-precision table (issue 5): the errors come from the study's cases (ring 0 sub-sampled
+// to every M: the tracers are passive, so the sub-sampled error is the error of a ring of M
+// tracers), the cost from a timing case per (variant, N, M) that carries exactly M tracers.
+struct WorkPrecisionSpec {
+  bool enabled = false;
+  double timing_revolutions = 1;  // length of each timing run [revolutions]
+};
+
 struct StudySpec {
   std::filesystem::path file;
   std::string size = "report";  // "report" or "smoke"
@@ -85,6 +97,7 @@ struct StudySpec {
   std::vector<FitSpec> fits;
   GateSpec gate;
   ReferenceSpec reference;
+  WorkPrecisionSpec work_precision;
 
   const AxisSpec* axis(const std::string& name) const;
 };
@@ -110,9 +123,11 @@ struct CaseSpec {
   RunConfig config;
   std::string hash;   // config_hash(config)
   std::string label;  // "strang dt=0.01"
+  std::string role;   // "" a case of the study's fits; "timing" a work-precision timing case
 };
 
-// Every case of the study, in a fixed order (variants outer, axes in file order). Each case's
+// Every case of the study, in a fixed order (variants outer, axes in file order), then, with
+// [work_precision], the timing cases (variants outer, then the inter-case axes, M fastest). Each case's
 // configuration is loaded and validated here, so a bad override fails before anything runs.
 std::vector<CaseSpec> expand_cases(const StudySpec& spec);
 

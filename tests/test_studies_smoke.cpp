@@ -5,7 +5,10 @@
 //               error of the grid (|mismatch| < 1%, measured 0.08-0.14%);
 //   resolution: second order in M for every N whose loop is resolved (N = 64^2, 128^2 at
 //               T = 1 revolution; at N = 32^2 the 8^2 grid and alpha = 2 dx = 1.57 barely
-//               deform the loop, e_M ~ 1e-8, and the fit honestly says "not asymptotic").
+//               deform the loop, e_M ~ 1e-8, and the fit honestly says "not asymptotic");
+//               and its work-precision table: a row per (N, M), each timing case (its own ring
+//               of M tracers, 1 revolution, the smoke size's end time too) with the error of the
+//               sub-sampled ring.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -15,6 +18,7 @@
 #include "solver/provenance.hpp"
 #include "studies/study_runner.hpp"
 #include "studies/study_spec.hpp"
+#include "studies/work_precision.hpp"
 #include "study_support.hpp"
 
 using namespace kelvin::study;
@@ -53,4 +57,27 @@ TEST(StudiesSmoke, ResolutionSecondOrderInMForResolvedN) {
                                          << ", " << a.fit.ci_high << "] " << a.fit.note;
   }
   EXPECT_EQ(checked, 2);
+
+  // Work precision: 3 N x 4 M rows, cost from the timing cases.
+  ASSERT_TRUE(r.work_precision);
+  const WorkPrecisionTable& wp = *r.work_precision;
+  ASSERT_EQ(wp.rows.size(), 3u * 4u);
+  ASSERT_EQ(wp.times, (std::vector<double>{1}));
+  for (const auto& row : wp.rows) {
+    ASSERT_EQ(row.at.size(), 1u);
+    EXPECT_EQ(row.at[0].steps, 200);
+    EXPECT_EQ(row.timing_steps, 200);
+    EXPECT_GT(row.at[0].cost_seconds, 0);
+    EXPECT_TRUE(std::isfinite(row.at[0].circulation_error));
+    // At smoke size the timing run ends at T too: its own ring's error equals the sub-sampled one.
+    const CaseRecord* timing = nullptr;
+    for (const auto& rec : r.records)
+      if (rec.role == "timing" && rec.n_particles == row.n_particles && rec.n_tracers == row.M) timing = &rec;
+    ASSERT_NE(timing, nullptr) << "N=" << row.N << " M=" << row.M;
+    double own = NAN;
+    for (const auto& c : timing->circulation)
+      if (c.t > 0 && c.M == row.M) own = c.rel_error;
+    EXPECT_NEAR(own, row.at[0].circulation_error, 1e-12 * std::abs(own) + 1e-18) << "N=" << row.N << " M=" << row.M;
+  }
+  EXPECT_FALSE(reading_paragraph(wp).empty());
 }

@@ -192,3 +192,40 @@ TEST_F(Study, CliCaseByCaseEqualsOneRun) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("out of range"), std::string::npos) << r.err;
 }
+
+// [work_precision]: after the study cases, one timing case per (N, M) with a ring of exactly M
+// tracers run for timing_revolutions; the study cases are unchanged by it (same hashes).
+TEST_F(Study, WorkPrecisionAddsATimingCasePerNAndM) {
+  const std::string axes =
+      "[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n"
+      "[[axes]]\nname = \"N\"\nvalues = [16, 32, 64]\ngrid = \"ppc\"\nppc = 4\n"
+      "[[fits]]\nquantity = \"circulation\"\naxis = \"M\"\n";
+  const auto plain = expand_cases(load_study(study(axes)));
+  const auto cases = expand_cases(load_study(study(axes + "[work_precision]\ntiming_revolutions = 0.5\n")));
+  ASSERT_EQ(plain.size(), 3u);
+  ASSERT_EQ(cases.size(), 3u + 3u * 3u);
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_EQ(cases[i].hash, plain[i].hash);
+    EXPECT_EQ(cases[i].role, "");
+  }
+  std::set<std::string> hashes;
+  for (const auto& c : cases) hashes.insert(c.hash);
+  EXPECT_EQ(hashes.size(), cases.size());
+  const CaseSpec& t = cases[3 + 1 * 3 + 2];  // N = 32, M = 32
+  EXPECT_EQ(t.role, "timing");
+  EXPECT_EQ(t.label, "N=32 M=32 timing");
+  EXPECT_EQ(t.config.n_side, 32);
+  EXPECT_EQ(t.config.hpm.grid, 16);
+  ASSERT_EQ(t.config.rings.size(), 1u);
+  EXPECT_EQ(t.config.rings[0].M, 32u);
+  EXPECT_EQ(t.config.rings[0].sample_M, (std::vector<std::size_t>{32}));
+  ASSERT_EQ(t.config.output_times.size(), 1u);
+  EXPECT_DOUBLE_EQ(t.config.output_times[0], 0.5 * t.config.physics.revolution_period());
+  EXPECT_EQ(cases[3].config.rings[0].M, 8u);
+  // It needs both axes, and a positive length.
+  expect_study_error(study("[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n[[fits]]\nquantity = \"circulation\"\naxis = \"M\"\n"
+                           "[work_precision]\n"),
+                     {"[work_precision] needs both an M and an N axis"});
+  expect_study_error(study(axes + "[work_precision]\ntiming_revolutions = 0\n"), {"work_precision.timing_revolutions", "> 0"});
+  expect_study_error(study(axes + "[work_precision]\ntiming = 1\n"), {"unknown key work_precision.timing"});
+}

@@ -61,7 +61,7 @@ g_e = real(system(sprintf("awk '/^# index/ {b = $3 + 0} !/^#/ && NF >= 6 && b ==
 guide(x) = (g_e / 4) * (x / g_M) ** -2
 fitline(k, x) = isnan(ord[k]) ? 1/0 : exp(lcon[k]) * (1.0 / x) ** ord[k]
 
-caption = "Figure 5.2 analogue. Relative circulation error |e_M| of the tracer loop against its resolution M (one ring of the finest M sub-sampled), at T revolutions. Filled symbols: points the least-squares fit used; open symbols: points the fit dropped as pre-asymptotic or at round-off; lines: the fitted power laws |e| = C/M^p. Fitted orders: " . summary . "."
+caption = "Figure 5.2 analogue. Relative circulation error |e_M| of the tracer loop against its resolution M (one ring of the finest M sub-sampled), at T revolutions. Filled symbols: points the least-squares fit used; " . (any_dropped > 0 ? "open symbols: points the fit dropped as pre-asymptotic or at round-off; " : "") . "lines: the fitted power laws |e| = C/M^p. Fitted orders: " . summary . "."
 @CAPTION
 @CAPTION_MARGIN
 plot \
@@ -71,7 +71,7 @@ plot \
   for [k = 1:ns] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.6 lc rgb colour[k] notitle, \
   NaN with lines lw 1.6 lc rgb "black" title "lines: least-squares fits |e| = C M^{-p}", \
   [x = Mlo : Mhi] '+' using (x):(guide(x)) with lines dt 2 lw 1.4 lc rgb "#555555" title "slope -2 guide (second order)", \
-  (any_dropped > 0 ? NaN : 1/0) with points pt 6 ps 1.6 lw 1.5 lc rgb "black" title "open symbols: dropped by the fit (pre-asymptotic)"
+  NaN with points pt 6 ps 1.6 lw 1.5 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit (pre-asymptotic)" : "")
 unset output
 unset label 99
 reset

@@ -71,7 +71,7 @@ fig = "controls_circulation"
 canvas_w = 1300; canvas_h = 680; @SIZE
 set output dir."/".fig.".png"
 caption_width = 190
-caption = sprintf("Negative controls (METHOD 7) beside the correct scheme: relative circulation error |e_M| against loop resolution M at T = %s, left in the case's own placement, right translated by half a period (the loop then crosses the periodic boundary). Solid lines: least-squares fits; dotted: the points joined; open symbols: points the fit dropped. The gate passes an asymptotic order whose 95 percent confidence interval lies in [1.8, 2.2]; the correct scheme must pass, each control fail in at least one placement. %s", fmt_rev(T), summary)
+caption = sprintf("Negative controls (METHOD 7) beside the correct scheme: relative circulation error |e_M| against loop resolution M at T = %s, left in the case's own placement, right translated by half a period (the loop then crosses the periodic boundary). Solid lines: least-squares fits; dotted: the points joined%s. The gate passes an asymptotic order whose 95 percent confidence interval lies in [1.8, 2.2]; the correct scheme must pass, each control fail in at least one placement. %s", fmt_rev(T), (any_dropped > 0 ? "; open symbols: points the fit dropped" : ""), summary)
 @WRAP
 cap_h = (n_lines * caption_px + caption_bottom_px + 10) / canvas_h
 @CAPTION
@@ -96,7 +96,7 @@ do for [side = 0:1] {
       for [k = k0:k1] dat index blk[k] using 1:($5 == 1 ? $4 : 1/0) with points pt pt_filled[col[k]] ps psize(k) lc rgb colour[col[k]] title entry(k) noenhanced, \
       for [k = k0:k1] dat index blk[k] using 1:($5 == 0 ? $4 : 1/0) with points pt pt_open[col[k]] ps psize(k) lw 1.4 lc rgb colour[col[k]] notitle, \
       for [k = k0:k1] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.6 lc rgb colour[col[k]] notitle, \
-      (any_dropped > 0 ? NaN : 1/0) with points pt 6 ps 1.5 lw 1.4 lc rgb "black" title "open symbols: dropped by the fit" 
+      NaN with points pt 6 ps 1.5 lw 1.4 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit" : "")
   } else {
     plot NaN title "no series"
   }

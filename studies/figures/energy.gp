@@ -60,7 +60,7 @@ set ylabel "max_{t ≤ T} |H(t) - H(0)| / available energy   (dimensionless)"
 set title sprintf("Largest energy error over T = %s against the time step (reference case, HPM)", fmt_rev(T)) font ",12"
 set key bottom right Left reverse
 fitline(k, x) = isnan(ord[k]) ? 1/0 : exp(lcon[k]) * x ** ord[k]
-caption = sprintf("Largest relative energy error over T = %s against dt for each integrator (reference case, HPM, no tracers). Filled symbols: points the least-squares fit used; open: dropped; lines: the fitted power laws |e| = C dt^p, slopes: %s.", fmt_rev(T), summary)
+caption = sprintf("Largest relative energy error over T = %s against dt for each integrator (reference case, HPM, no tracers). Filled symbols: points the least-squares fit used;%s lines: the fitted power laws |e| = C dt^p, slopes: %s.", fmt_rev(T), (any_dropped > 0 ? " open: dropped;" : ""), summary)
 @CAPTION
 @CAPTION_MARGIN
 plot \
@@ -69,7 +69,7 @@ plot \
   for [k = 1:ns] dat index blk[k] using 1:($5 == 0 ? $4 : 1/0) with points pt 6 ps 1.6 lw 1.5 lc rgb colour[k] notitle, \
   for [k = 1:ns] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.6 lc rgb colour[k] notitle, \
   NaN with lines lw 1.6 lc rgb "black" title "lines: least-squares fits |e| = C dt^p", \
-  (any_dropped > 0 ? NaN : 1/0) with points pt 6 ps 1.6 lw 1.5 lc rgb "black" title "open symbols: dropped by the fit"
+  NaN with points pt 6 ps 1.6 lw 1.5 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit" : "")
 unset output
 unset label 99
 reset

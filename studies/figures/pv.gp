@@ -140,8 +140,8 @@ do for [g = 1:nfig] {
   set title sprintf("%s, T = %s", F_title[g], fmt_rev(T)) font ",12"
   set key top left Left reverse maxcols 1
   fitline(k, x) = isnan(ord[k]) ? 1/0 : exp(lcon[k]) * (1.0 / x) ** ord[k]
-  caption = sprintf("%s Against the particles per side N at T = %s (reference case, %s). Filled symbols: points the least-squares fit used; open: dropped; dotted: the points joined; %s Fitted orders p: %s.%s", \
-                    F_what[g], fmt_rev(T), setup, \
+  caption = sprintf("%s Against the particles per side N at T = %s (reference case, %s). Filled symbols: points the least-squares fit used;%s dotted: the points joined; %s Fitted orders p: %s.%s", \
+                    F_what[g], fmt_rev(T), setup, (any_dropped > 0 ? " open: dropped;" : ""), \
                     n_fit > 0 ? "solid lines: fits |e| = C N^-p where asymptotic (p < 0: grows with N)." : "no fit is asymptotic, so no power law is drawn.", summary, absent eq "" ? "" : sprintf(" Not measured by this study: %s.", absent))
   caption_width = 140
   @CAPTION

@@ -12,6 +12,8 @@
 #   resolution_errors.png  |e_M| against M for every N at T (default 3; the earliest output time
 #                          when there is no series at T, named in the title), log-log, fits,
 #                          dropped points open, slope -2 guide
+#   work_precision.png     |e_M| against the cost of reaching T, one curve per N, points labelled
+#                          by M (studies/figures/work_precision.gp, when dir/work_precision.dat exists)
 load system("dirname '".ARG0."'")."/common.gp"
 if (!exists("T")) T = 3
 
@@ -154,8 +156,8 @@ set title sprintf("Circulation error against loop resolution for each particle c
                   has_T ? "" : sprintf(" (no series at T = %g)", T_req)) font ",12"
 set key top right Left reverse maxcols 1
 fitline(k, x) = isnan(ord[k]) ? 1/0 : exp(lcon[k]) * (1.0 / x) ** ord[k]
-caption = sprintf("Relative circulation error |e_M| of the tracer loop against its resolution M at T = %s for each particle count N^2 (HPM grid N/4, 16 particles per cell, α = 2 dx, Strang dt = 0.01). Filled symbols: points the least-squares fit used; open: dropped; solid lines: the fitted power laws |e| = C M^-p where asymptotic; dashed: slope -2. Fitted orders: %s.", \
-                  fmt_rev(T), summary)
+caption = sprintf("Relative circulation error |e_M| of the tracer loop against its resolution M at T = %s for each particle count N^2 (HPM grid N/4, 16 particles per cell, α = 2 dx, Strang dt = 0.01). Filled symbols: points the least-squares fit used;%s solid lines: the fitted power laws |e| = C M^-p where asymptotic; dashed: slope -2. Fitted orders: %s.", \
+                  fmt_rev(T), (any_dropped > 0 ? " open: dropped;" : ""), summary)
 caption_width = 130
 @CAPTION
 @CAPTION_MARGIN
@@ -173,3 +175,10 @@ plot \
   guide(x) with lines dt 2 lw 1.4 lc rgb "#555555" title "slope -2 guide (second order)", \
   NaN with points pt 6 ps 1.6 lw 1.5 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit" : "")
 unset output
+
+# ------------------------------------------------------------------ work precision (issue 5)
+# With [work_precision] in the study file, the study also wrote work_precision.dat.
+reset
+# (Not `load` inside an if block: gnuplot refuses the loaded script's one-line ifs there.)
+if (!file_exists(dir."/work_precision.dat")) { exit }
+load system("dirname '".ARG0."'")."/work_precision.gp"

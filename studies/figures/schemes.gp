@@ -54,8 +54,8 @@ set ylabel "|e_M| = |C_M(T) - C_M(0)| / |C_M(0)|   (dimensionless)"
 set title sprintf("Circulation error against loop resolution per scheme at T = %s (reference case)", fmt_rev(T)) font ",12" offset 12, 0
 set key outside right top Left reverse width -4
 fitline(k, x) = isnan(ord[k]) ? 1/0 : exp(lcon[k]) * (1.0 / x) ** ord[k]
-caption = sprintf("Relative circulation error |e_M| of the tracer loop against its resolution M at T = %s for HPM and SPH with each kernel (dotted: the measured points joined; solid: least-squares fits where the fit is asymptotic; open symbols: points the fit dropped).%s Fitted orders: %s.", \
-                  fmt_rev(T), other_T > 0 ? " A scheme run to an earlier time only is shown there (legend)." : "", summary)
+caption = sprintf("Relative circulation error |e_M| of the tracer loop against its resolution M at T = %s for HPM and SPH with each kernel (dotted: the measured points joined; solid: least-squares fits where the fit is asymptotic%s).%s Fitted orders: %s.", \
+                  fmt_rev(T), (any_dropped > 0 ? "; open symbols: points the fit dropped" : ""), other_T > 0 ? " A scheme run to an earlier time only is shown there (legend)." : "", summary)
 caption_width = 170
 @CAPTION
 @CAPTION_MARGIN
@@ -66,5 +66,5 @@ plot \
   for [k = 1:ns] dat index blk[k] using 1:($5 == 0 ? $4 : 1/0) with points pt 6 ps 1.6 lw 1.5 lc rgb colour[k] notitle, \
   for [k = 1:ns] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.8 lc rgb colour[k] notitle, \
   NaN with lines lw 1.8 lc rgb "black" title "solid lines: least-squares fits |e| = C M^{-p}", \
-  (any_dropped > 0 ? NaN : 1/0) with points pt 6 ps 1.6 lw 1.5 lc rgb "black" title "open symbols: dropped by the fit"
+  NaN with points pt 6 ps 1.6 lw 1.5 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit" : "")
 unset output
