@@ -12,14 +12,39 @@ endif()
 
 option(KELVIN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KELVIN_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(KELVIN_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; `make fuzz`)" OFF)
+
+option(KELVIN_NATIVE "Compile for this machine's instruction set (-march=native)" ON)
+option(KELVIN_OPENMP "Run the particle loops on OpenMP threads" ON)
 
 # -fno-math-errno: sqrt/exp without errno handling vectorise (about 4x in kernel loops, see issue 5).
 # No -ffast-math: results must not depend on reassociation, and NaN checks must keep working.
-add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno)
+# -ffp-contract=fast: a * b + c becomes one fused multiply-add where the CPU has FMA (with
+# -march=native): about 1.3x in the spline kernels (issue 5), one rounding instead of two. The
+# bits then depend on the instruction set the build targets; results stay bitwise reproducible
+# for a given binary, configuration and thread count. KELVIN_FP_CONTRACT=off gives bits that
+# do not depend on -march (README: Determinism).
+set(KELVIN_FP_CONTRACT fast CACHE STRING "-ffp-contract= value: fast (fused multiply-adds) or off")
+set_property(CACHE KELVIN_FP_CONTRACT PROPERTY STRINGS fast off)
+add_compile_options(-Wall -Wextra -Wpedantic -fno-math-errno -ffp-contract=${KELVIN_FP_CONTRACT})
+set(KELVIN_ARCH_FLAGS "")
+if(KELVIN_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native KELVIN_HAVE_MARCH_NATIVE)
+  if(KELVIN_HAVE_MARCH_NATIVE)
+    set(KELVIN_ARCH_FLAGS "-march=native")
+    add_compile_options(-march=native)
+  endif()
+endif()
 # GCC 12 reports -Wrestrict false positives inside std::string's operator+ at -O3 (GCC bug
 # 105329, fixed in 13); silence that one diagnostic there rather than contort string code.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-restrict)
+  # With -march=native on an AVX-512 machine, GCC 12 warns about _mm256_undefined_pd() inside
+  # its own avx512fintrin.h when Eigen's kernels are inlined (GCC bug 105593, fixed in 13).
+  if(KELVIN_ARCH_FLAGS)
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -30,11 +55,16 @@ find_package(GSL REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+set(KELVIN_OPENMP_FLAGS "")
+if(KELVIN_OPENMP)
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  set(KELVIN_OPENMP_FLAGS "${OpenMP_CXX_FLAGS}")
+endif()
 
 # Provenance baked into every output: compiler and flags (commit is read at run time).
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 set(KELVIN_COMPILER "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
-set(KELVIN_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} -fno-math-errno")
+set(KELVIN_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} -fno-math-errno -ffp-contract=${KELVIN_FP_CONTRACT} ${KELVIN_ARCH_FLAGS} ${KELVIN_OPENMP_FLAGS}")
 configure_file(solver/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/kelvin/build_info.hpp @ONLY)
 
 add_subdirectory(solver)
@@ -48,6 +78,10 @@ set_target_properties(kelvin PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 
 if(KELVIN_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(KELVIN_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(KELVIN_BUILD_TESTS)

@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 OUT   ?= out
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test gate sanitize reference study bench clean
+.PHONY: all deps configure build test gate sanitize fuzz reference study bench clean
 
 # The studies of reports/ (issue 3): `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
@@ -41,6 +41,30 @@ sanitize:
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) --timeout 900
 
+# libFuzzer on the case-file parser (with the --set overrides) and the study-file parser (issue 7),
+# under ASan and UBSan, built with clang in its own folder (fuzz/CMakeLists.txt: five sources, about
+# 3 min to build on 2 cores). Each target runs FUZZ_RUNS inputs from a fresh copy of its seed corpus
+# (fuzz/corpus/, never written to) with a fixed seed in one process, so a run is repeatable; any
+# crash, sanitizer report, leak, timeout or escaped exception fails the target, and libFuzzer
+# leaves the input in $(FUZZ_BUILD)/artifacts/. CI runs it after `make sanitize`.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_RUNS  ?= 100000
+# Without address-space randomisation (setarch -R, when the machine allows it) libFuzzer's
+# comparison tables, keyed by code and heap addresses, are the same on every run, so the same
+# seed gives the same inputs and the same coverage.
+FUZZ_NOASLR := $(shell setarch $$(uname -m) -R true 2>/dev/null && echo setarch $$(uname -m) -R)
+FUZZ_ARGS  ?= -seed=1 -runs=$(FUZZ_RUNS) -max_len=4096 -timeout=20 -rss_limit_mb=2048 -reload=0 \
+  -print_final_stats=1 -dict=fuzz/toml.dict
+fuzz:
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKELVIN_FUZZ=ON \
+	  -DKELVIN_BUILD_TESTS=OFF -DKELVIN_BUILD_BENCH=OFF -DKELVIN_OPENMP=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_config fuzz_study
+	rm -rf $(FUZZ_BUILD)/corpus-work $(FUZZ_BUILD)/artifacts
+	mkdir -p $(FUZZ_BUILD)/corpus-work $(FUZZ_BUILD)/artifacts
+	cp -R fuzz/corpus/config fuzz/corpus/study $(FUZZ_BUILD)/corpus-work/
+	$(FUZZ_NOASLR) $(FUZZ_BUILD)/fuzz/fuzz_config $(FUZZ_ARGS) -artifact_prefix=$(FUZZ_BUILD)/artifacts/config- $(FUZZ_BUILD)/corpus-work/config
+	$(FUZZ_NOASLR) $(FUZZ_BUILD)/fuzz/fuzz_study $(FUZZ_ARGS) -artifact_prefix=$(FUZZ_BUILD)/artifacts/study- $(FUZZ_BUILD)/corpus-work/study
+
 # The reference case of METHOD 6 to T = 15 revolutions: diagnostics.csv, circulation.csv,
 # loops.csv and summary.json in $(OUT)/two_vortex/.
 reference: build
@@ -61,7 +85,7 @@ bench: build
 	mkdir -p reports/bench
 	$(BUILD)/bench/bench_hpm $(BENCH_ARGS) --benchmark_out=reports/bench/.bench_hpm.json.tmp --benchmark_out_format=json
 	mv reports/bench/.bench_hpm.json.tmp reports/bench/bench_hpm.json
-	$(BUILD)/bench/bench_sph $(BENCH_ARGS) --benchmark_out=reports/bench/.bench_sph.json.tmp --benchmark_out_format=json
+	OMP_NUM_THREADS=1 $(BUILD)/bench/bench_sph $(BENCH_ARGS) --benchmark_out=reports/bench/.bench_sph.json.tmp --benchmark_out_format=json
 	mv reports/bench/.bench_sph.json.tmp reports/bench/bench_sph.json
 	$(BUILD)/bench/bench_summary reports/bench/.README.md.tmp "$$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)" \
 	  reports/bench/bench_hpm.json reports/bench/bench_sph.json

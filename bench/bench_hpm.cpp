@@ -2,6 +2,8 @@
 // tracer kick, and whole Strang steps, at 16 particles per cell from N = 128^2 (grid 32) to
 // N = 1024^2 (grid 256), on the reference two-vortex state.
 // Counters: ns_per_particle (wall time of one call / particles or points), particles_per_second.
+// Every benchmark takes the OpenMP thread count as its last argument and measures wall time
+// (UseRealTime): CPU time of the main thread would hide the other threads' work.
 // Run: build/bench/bench_hpm --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // (make bench does this and writes reports/bench/).
 #include <benchmark/benchmark.h>
@@ -9,10 +11,15 @@
 #include <memory>
 #include <vector>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "solver/hpm/hpm_model.hpp"
 #include "solver/initial.hpp"
 #include "solver/integrators.hpp"
 #include "solver/loops.hpp"
+#include "solver/config_io.hpp"
 #include "solver/run.hpp"
 
 namespace {
@@ -39,14 +46,39 @@ struct State {
   }
 };
 
+// Sets the OpenMP thread count for one benchmark and restores it afterwards.
+class Threads {
+ public:
+  explicit Threads(benchmark::State& st, int arg) {
+    const int n = static_cast<int>(st.range(arg));
+#ifdef _OPENMP
+    saved_ = omp_get_max_threads();
+    omp_set_num_threads(n);
+#else
+    if (n != 1) st.SkipWithError("built without OpenMP: one thread only");
+#endif
+    st.counters["threads"] = n;
+  }
+  ~Threads() {
+#ifdef _OPENMP
+    omp_set_num_threads(saved_);
+#endif
+  }
+
+ private:
+  int saved_ = 1;
+};
+
 void set_counters(benchmark::State& st, double points) {
   st.counters["ns_per_particle"] =
       benchmark::Counter(points * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   st.counters["particles_per_second"] = benchmark::Counter(points, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["points"] = points;  // bench_summary divides the median wall time by this
 }
 
 // Args: particles per side, grid.
 void BM_HpmSpread(benchmark::State& st) {
+  Threads threads(st, 2);
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   auto& m = dynamic_cast<HpmModel&>(*s.model);
   for (auto _ : st) {
@@ -57,6 +89,7 @@ void BM_HpmSpread(benchmark::State& st) {
 }
 
 void BM_HpmSmooth(benchmark::State& st) {
+  Threads threads(st, 2);
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   auto& m = dynamic_cast<HpmModel&>(*s.model);
   m.spread(s.p);
@@ -68,6 +101,7 @@ void BM_HpmSmooth(benchmark::State& st) {
 }
 
 void BM_HpmGather(benchmark::State& st) {
+  Threads threads(st, 2);
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   s.model->update(s.p);
   std::vector<double> gx(s.p.size()), gy(s.p.size());
@@ -80,6 +114,7 @@ void BM_HpmGather(benchmark::State& st) {
 
 // A whole Strang step (spread + smooth + gather + kicks + drift-rotate), no tracers.
 void BM_HpmStrangStep(benchmark::State& st) {
+  Threads threads(st, 2);
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   System sys(s.cfg.physics, *s.model, s.p, s.tr);
   const auto& it = find_integrator("strang");
@@ -91,6 +126,7 @@ void BM_HpmStrangStep(benchmark::State& st) {
 // Cost of tracers: a Strang step with M tracers minus the same step without, per tracer, is
 // what the report compares with a particle's share of the step (gather + kick + drift).
 void BM_HpmStrangStepWithTracers(benchmark::State& st) {
+  Threads threads(st, 3);
   const auto M = static_cast<std::size_t>(st.range(2));
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)), M);
   System sys(s.cfg.physics, *s.model, s.p, s.tr);
@@ -101,6 +137,7 @@ void BM_HpmStrangStepWithTracers(benchmark::State& st) {
 }
 
 void BM_TracerGather(benchmark::State& st) {
+  Threads threads(st, 3);
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)), static_cast<std::size_t>(st.range(2)));
   s.model->update(s.p);
   std::vector<double> gx(s.tr.size()), gy(s.tr.size());
@@ -111,13 +148,34 @@ void BM_TracerGather(benchmark::State& st) {
   set_counters(st, static_cast<double>(s.tr.size()));
 }
 
+// The circulation study's one simulation (studies/circulation.toml: the reference case to
+// T = 15 revolutions with 3200 tracers, diagnostics every 10 steps, PV at the output times, a
+// snapshot at T = 15), as `kelvin study` runs it, without writing files. Arg: threads.
+void BM_CirculationStudyRun(benchmark::State& st) {
+  Threads threads(st, 0);
+  const RunConfig cfg = load_config(KELVIN_SOURCE_DIR "/studies/two_vortex.toml",
+                                    {"output.revolutions=[3, 6, 15]", "output.diagnostics_every=10",
+                                     "output.snapshots=[15]", "output.snapshot_grid=32"});
+  for (auto _ : st) {
+    const RunRecord rec = run_case(cfg);
+    benchmark::DoNotOptimize(rec.max_energy_rel_error);
+  }
+}
+
 }  // namespace
 
-BENCHMARK(BM_HpmSpread)->Args({128, 32})->Args({256, 64})->Args({512, 128})->Args({1024, 256})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_HpmSmooth)->Args({128, 32})->Args({256, 64})->Args({512, 128})->Args({1024, 256})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_HpmGather)->Args({128, 32})->Args({256, 64})->Args({512, 128})->Args({1024, 256})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_HpmStrangStep)->Args({128, 32})->Args({256, 64})->Args({512, 128})->Args({1024, 256})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_HpmStrangStepWithTracers)->Args({128, 32, 3200})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_TracerGather)->Args({128, 32, 3200})->Unit(benchmark::kMicrosecond);
+// Args: particles per side, grid[, tracers], threads.
+void sizes(benchmark::internal::Benchmark* b) {
+  for (int t : {1, 2})
+    for (auto [n, g] : {std::pair{128, 32}, {256, 64}, {512, 128}, {1024, 256}}) b->Args({n, g, t});
+  b->Unit(benchmark::kMicrosecond)->UseRealTime();
+}
+BENCHMARK(BM_HpmSpread)->Apply(sizes);
+BENCHMARK(BM_HpmSmooth)->Apply(sizes);
+BENCHMARK(BM_HpmGather)->Apply(sizes);
+BENCHMARK(BM_HpmStrangStep)->Apply(sizes);
+BENCHMARK(BM_HpmStrangStepWithTracers)->Args({128, 32, 3200, 1})->Args({128, 32, 3200, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_TracerGather)->Args({128, 32, 3200, 1})->Args({128, 32, 3200, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_CirculationStudyRun)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

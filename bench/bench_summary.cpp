@@ -64,7 +64,13 @@ int main(int argc, char** argv) {
       const std::string name = b.at("run_name").get<std::string>();
       if (!runs.count(name)) order.push_back(name);
       runs[name].real_us.push_back(to_us(b.at("real_time").get<double>(), b.value("time_unit", "ns")));
-      if (b.contains("ns_per_particle")) runs[name].ns_per_particle.push_back(b.at("ns_per_particle").get<double>());
+      // ns per particle from the wall time when the benchmark says how many points it moves
+      // (multi-threaded runs: the CPU time of the main thread would hide the other threads).
+      if (b.contains("points"))
+        runs[name].ns_per_particle.push_back(1e3 * to_us(b.at("real_time").get<double>(), b.value("time_unit", "ns")) /
+                                             b.at("points").get<double>());
+      else if (b.contains("ns_per_particle"))
+        runs[name].ns_per_particle.push_back(b.at("ns_per_particle").get<double>());
     }
   }
   std::ostringstream md;
@@ -91,26 +97,39 @@ int main(int argc, char** argv) {
   auto verdict = [](double v, double limit) {
     return std::isfinite(v) && std::isfinite(limit) ? (v <= limit ? "met" : "**not met**") : "not measured";
   };
-  const double step128 = med_us("BM_HpmStrangStep/128/32/real_time");
-  const double step128b = med_us("BM_HpmStrangStep/128/32");
-  const double s128 = std::isfinite(step128) ? step128 : step128b;
-  md << "| HPM step, N = 128^2, grid 32, one thread: <= 0.20 ms | " << num("%.3f ms", s128 * 1e-3) << " | "
-     << verdict(s128 * 1e-3, 0.20) << " |\n";
-  const double n128 = med_ns("BM_HpmStrangStep/128/32"), n1024 = med_ns("BM_HpmStrangStep/1024/256");
-  md << "| HPM step, N = 1024^2, grid 256: <= 9 ns per particle (issue: on two threads; measured on one) | "
-     << num("%.2f ns", n1024) << " | " << verdict(n1024, 9.0) << " |\n";
-  md << "| cost per particle flat within 20% from 128^2 to 1024^2 | " << num("%.2f", n128) << " -> "
-     << num("%.2f ns", n1024) << " | " << verdict(std::abs(n1024 / n128 - 1), 0.2) << " |\n";
-  const double with = med_us("BM_HpmStrangStepWithTracers/128/32/3200"), without = s128;
-  const double per_tracer = (with - without) * 1e3 / 3200;
-  const double kick = med_ns("BM_HpmGather/128/32");
-  md << "| a tracer costs no more than a particle's kick (its gather + kick + drift vs the particles' gather) | "
+  const double s128_1 = med_us("BM_HpmStrangStep/128/32/1/real_time");
+  const double s128_2 = med_us("BM_HpmStrangStep/128/32/2/real_time");
+  md << "| HPM step, N = 128^2, grid 32, one thread: <= 0.20 ms | " << num("%.3f ms", s128_1 * 1e-3) << " | "
+     << verdict(s128_1 * 1e-3, 0.20) << " |\n";
+  md << "| HPM step, N = 128^2, grid 32, two threads: <= 0.12 ms | " << num("%.3f ms", s128_2 * 1e-3) << " | "
+     << verdict(s128_2 * 1e-3, 0.12) << " |\n";
+  const double n1024_2 = med_ns("BM_HpmStrangStep/1024/256/2/real_time");
+  md << "| HPM step, N = 1024^2, grid 256, two threads: <= 9 ns per particle | " << num("%.2f ns", n1024_2) << " | "
+     << verdict(n1024_2, 9.0) << " |\n";
+  for (int t : {1, 2}) {
+    const std::string ts = std::to_string(t);
+    const double a = med_ns("BM_HpmStrangStep/128/32/" + ts + "/real_time");
+    const double b = med_ns("BM_HpmStrangStep/1024/256/" + ts + "/real_time");
+    md << "| cost per particle flat within 20% from 128^2 to 1024^2 (" << ts << (t == 1 ? " thread" : " threads")
+       << ") | " << num("%.2f", a) << " -> " << num("%.2f ns", b) << " | " << verdict(std::abs(b / a - 1), 0.2) << " |\n";
+  }
+  const double with = med_us("BM_HpmStrangStepWithTracers/128/32/3200/1/real_time");
+  const double per_tracer = (with - s128_1) * 1e3 / 3200;
+  const double kick = med_ns("BM_HpmGather/128/32/1/real_time");
+  md << "| a tracer costs no more than a particle's kick (step with 3200 tracers minus step without, per tracer, vs "
+        "the particles' gather per particle; one thread) | "
      << num("%.1f ns per tracer", per_tracer) << " vs " << num("%.1f ns", kick) << " | "
      << verdict(per_tracer, kick * 1.05) << " |\n";
   const double sph = med_ns("BM_SphStep<WendlandC2>/128");
-  md << "| SPH step, N = 128^2, Wendland C2, ~21 neighbours: <= 100 ns per particle | " << num("%.1f ns", sph) << " | "
-     << verdict(sph, 100.0) << " |\n";
-  md << "\nTwo-thread targets need OpenMP, which this build does not use yet: every number here is one thread.\n";
+  md << "| SPH step, N = 128^2, Wendland C2, ~21 neighbours, one thread: <= 100 ns per particle | " << num("%.1f ns", sph)
+     << " | " << verdict(sph, 100.0) << " |\n";
+  const double circ = med_us("BM_CirculationStudyRun/2/iterations:1/real_time");
+  const double circ1 = med_us("BM_CirculationStudyRun/1/iterations:1/real_time");
+  md << "| the circulation study's simulation (T = 15 revolutions, M up to 3200), two threads: <= 1.5 s | "
+     << num("%.2f s", circ * 1e-6) << " (one thread: " << num("%.2f s", circ1 * 1e-6) << ") | " << verdict(circ * 1e-6, 1.5)
+     << " |\n";
+  md << "\nHPM benchmarks end in the OpenMP thread count (`/1`, `/2`); ns per particle is their median wall time "
+        "divided by the points moved. SPH benchmarks run on one thread (`OMP_NUM_THREADS=1`, set by `make bench`).\n";
   std::ofstream out(argv[1]);
   out << md.str();
   return out ? 0 : 1;

@@ -2,6 +2,8 @@
 # diagnostics, initial conditions, configuration, and the run loop. The one main(),
 # kelvin_main.cpp, is built at the top level because it also links the study framework.
 add_library(kelvin_solver
+  spline_grid.cpp
+  threads.cpp
   hpm/hpm_model.cpp
   sph/cell_list.cpp
   sph/sph_model.cpp
@@ -13,6 +15,7 @@ add_library(kelvin_solver
   pv.cpp
   initial.cpp
   run.cpp
+  checkpoint.cpp
   config_io.cpp
   run_output.cpp
   provenance.cpp
@@ -25,3 +28,6 @@ pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET GLOBAL netcdf)
 target_include_directories(kelvin_solver PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(kelvin_solver PUBLIC PkgConfig::FFTW3 Eigen3::Eigen nlohmann_json::nlohmann_json
                       PRIVATE tomlplusplus::tomlplusplus PkgConfig::NETCDF)
+if(KELVIN_OPENMP)
+  target_link_libraries(kelvin_solver PUBLIC OpenMP::OpenMP_CXX)
+endif()

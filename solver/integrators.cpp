@@ -33,11 +33,16 @@ void System::evaluate_gradients() {
 
 namespace {
 
+// The per-particle loops below are element-wise: each particle is updated by one thread from
+// its own values, so the results do not depend on the thread count. Small sets stay serial.
+[[maybe_unused]] constexpr std::size_t kParallelMin = 4096;
+
 void kick_set(Particles& p, const std::vector<double>& gx, const std::vector<double>& gy,
               double tau, double c0, double f0, bool explicit_coriolis) {
   const std::size_t n = p.size();
   const double a = tau * c0;
   if (!explicit_coriolis) {
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (std::size_t k = 0; k < n; ++k) {
       p.u[k] -= a * gx[k];
       p.v[k] -= a * gy[k];
@@ -56,17 +61,21 @@ void kick_set(Particles& p, const std::vector<double>& gx, const std::vector<dou
 // Exact inertial-circle flow over tau (METHOD 3). With c = cos(f0 tau), s = sin(f0 tau):
 // Q = [[c, s], [-s, c]] and (I - Q) J^-1 / f0 = [[S, C], [-C, S]] with S = s / f0,
 // C = (1 - c) / f0 = 2 sin^2(f0 tau / 2) / f0 (no cancellation; both -> tau, 0 as f0 -> 0).
-void rotate_set(Particles& p, double tau, double f0) {
+// With `wrap` the new positions are folded into the box in the same pass (the same values
+// as a separate wrap_set afterwards, one sweep over the arrays fewer).
+void rotate_set(Particles& p, double tau, double f0, const Physics* wrap) {
   const double th = f0 * tau;
   const double c = std::cos(th), s = std::sin(th);
   const double S = f0 != 0 ? s / f0 : tau;
   const double sh = std::sin(0.5 * th);
   const double C = f0 != 0 ? 2 * sh * sh / f0 : 0.0;
   const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t k = 0; k < n; ++k) {
     const double u = p.u[k], v = p.v[k];
-    p.x[k] += S * u + C * v;
-    p.y[k] += -C * u + S * v;
+    const double x = p.x[k] + (S * u + C * v), y = p.y[k] + (-C * u + S * v);
+    p.x[k] = wrap ? wrap->wrap_x(x) : x;
+    p.y[k] = wrap ? wrap->wrap_y(y) : y;
     p.u[k] = c * u + s * v;
     p.v[k] = -s * u + c * v;
   }
@@ -81,7 +90,9 @@ void drift_set(Particles& p, double tau) {
 }
 
 void wrap_set(Particles& p, const Physics& ph) {
-  for (std::size_t k = 0; k < p.size(); ++k) {
+  const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t k = 0; k < n; ++k) {
     p.x[k] = ph.wrap_x(p.x[k]);
     p.y[k] = ph.wrap_y(p.y[k]);
   }
@@ -108,9 +119,10 @@ void kick(System& s, double tau) {
 
 void drift_rotate(System& s, double tau) {
   const double f0 = s.controls.explicit_coriolis ? 0.0 : s.phys.f0;
-  rotate_set(*s.massive, tau, f0);
-  rotate_set(s.tracers->p, tau, f0);
-  after_move(s);
+  const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
+  rotate_set(*s.massive, tau, f0, wrap);
+  rotate_set(s.tracers->p, tau, f0, s.controls.wrap_tracers ? wrap : nullptr);
+  s.positions_changed();  // what after_move does, the wrapping done above
 }
 
 void drift(System& s, double tau) {
@@ -127,7 +139,9 @@ void kick_cn_set(Particles& p, const std::vector<double>& gx, const std::vector<
   const double b = 0.5 * tau * f0;
   const double inv = 1.0 / (1.0 + b * b);
   const double a = tau * c0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
+  const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t k = 0; k < n; ++k) {
     // r = (I - bJ) u - a g, with J u = (-v, u)
     const double rx = p.u[k] + b * p.v[k] - a * gx[k];
     const double ry = p.v[k] - b * p.u[k] - a * gy[k];

@@ -1,9 +1,11 @@
 // The `kelvin` command (the only main()).
 //
-//   kelvin run CONFIG --out DIR [--set key=value ...] [--quiet]
+//   kelvin run CONFIG --out DIR [--set key=value ...] [--quiet] [--restart]
 //       Read and validate the case file (overrides applied first), run it, then create DIR if
 //       needed and write diagnostics.csv, circulation.csv, loops.csv and summary.json there
 //       atomically, and print a summary table. A bad configuration writes nothing.
+//       DIR/checkpoint.bin is written every output.checkpoint_every steps and on SIGINT/SIGTERM,
+//       and removed when the run completes; --restart continues from it (solver/checkpoint.hpp).
 //   kelvin keys
 //       Print the documentation of every case-file key (Markdown).
 //   kelvin reference --out DIR [--n 256] [--alpha-dx A] [--revolutions 3,6] [--m 64]
@@ -20,13 +22,16 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "solver/threads.hpp"
 #include "solver/atomic_file.hpp"
+#include "solver/checkpoint.hpp"
 
 #include "solver/config_io.hpp"
 #include "solver/progress.hpp"
@@ -48,7 +53,7 @@ constexpr int exit_usage = 2;
 void error(const std::string& msg) { std::cerr << "kelvin: error: " << msg << std::endl; }
 
 int cmd_run(const std::vector<std::string>& args, const std::string& config_path, const std::string& out_dir,
-            const std::vector<std::string>& sets, bool quiet) {
+            const std::vector<std::string>& sets, bool quiet, bool restart) {
   namespace fs = std::filesystem;
   // 1. Configuration: every problem is reported before anything runs or is written.
   kelvin::RunConfig cfg;
@@ -62,17 +67,52 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
     error(problem);
     return exit_usage;
   }
+  const fs::path checkpoint_path = fs::path(out_dir) / kelvin::checkpoint_file_name;
+  // --restart: the checkpoint must be whole and belong to this configuration and binary.
+  std::optional<kelvin::Checkpoint> resume;
+  if (restart) {
+    try {
+      std::error_code ec;
+      if (!fs::exists(fs::symlink_status(checkpoint_path, ec)))
+        throw kelvin::CheckpointError("--restart: " + checkpoint_path.string() +
+                                      ": no checkpoint to restart from (a run writes one every "
+                                      "output.checkpoint_every steps and when SIGINT or SIGTERM stops it)");
+      resume = kelvin::read_checkpoint(checkpoint_path);
+      kelvin::check_checkpoint_identity(resume->identity, kelvin::checkpoint_identity(cfg), checkpoint_path.string());
+    } catch (const kelvin::CheckpointError& e) {
+      error(e.what());
+      return exit_usage;
+    }
+  }
   const kelvin::Provenance prov = kelvin::collect_provenance(args);
   if (const std::string w = kelvin::check_time_step(cfg); !w.empty() && !quiet) std::cerr << "kelvin: " << w << "\n";
 
-  // 2. The run.
+  // 2. The run. Checkpoints go into DIR (created for the first one) atomically.
   kelvin::RunRecord rec;
+  std::optional<kelvin::CheckpointIdentity> identity;
   try {
     kelvin::ProgressLine progress(!quiet);
     progress.set_prefix("kelvin: " + cfg.name);
     const double t_end = cfg.output_times.empty() ? 0.0 : cfg.output_times.back();
-    rec = kelvin::run_case(cfg, [&](long done, long total, double t) { progress.update(done, total, t, t_end); });
+    kelvin::RunOptions opts;
+    opts.progress = [&](long done, long total, double t) { progress.update(done, total, t, t_end); };
+    opts.checkpoint_every = cfg.checkpoint_every;
+    opts.on_checkpoint = [&](const kelvin::RunState& st) {
+      if (!identity) identity = kelvin::checkpoint_identity(cfg);
+      kelvin::ensure_directory(out_dir);
+      kelvin::write_file_atomic(checkpoint_path, kelvin::encode_checkpoint(st, *identity));
+    };
+    if (resume) {
+      opts.resume = &resume->state;
+      if (!quiet)
+        std::cerr << "kelvin: restarting from " << checkpoint_path.string() << " at step " << resume->state.step
+                  << " (t = " << resume->state.step * cfg.dt << ")\n";
+    }
+    rec = kelvin::run_case(cfg, opts);
     progress.finish();
+  } catch (const kelvin::RestartMismatch& e) {
+    error(checkpoint_path.string() + ": " + e.what());
+    return exit_usage;
   } catch (const std::exception& e) {
     error(std::string("run failed: ") + e.what());
     return exit_failure;
@@ -86,9 +126,16 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
     return exit_failure;
   }
   if (!rec.complete) {
-    error("the run stopped early: " + rec.failure + "; the diagnostics up to then are in " + out_dir +
-          " (summary.json says complete: false)");
+    std::string where = "the diagnostics up to then are in " + out_dir + " (summary.json says complete: false)";
+    std::error_code ec;
+    if (rec.signal != 0 && fs::exists(checkpoint_path, ec))
+      where += "; continue with: kelvin run " + config_path + " --out " + out_dir + " --restart (same --set options)";
+    error("the run stopped early: " + rec.failure + "; " + where);
     return rec.signal != 0 ? 128 + rec.signal : exit_failure;
+  }
+  {  // A complete run needs no checkpoint any more.
+    std::error_code ec;
+    fs::remove(checkpoint_path, ec);
   }
   if (!quiet) {
     std::cout << kelvin::format_summary_table(rec) << "\nwrote " << (fs::path(out_dir) / "").string()
@@ -107,6 +154,13 @@ int real_main(int argc, char** argv) {
                "Kelvin's circulation theorem.",
                "kelvin"};
   app.require_subcommand(1);
+  int threads = 0;
+  app.add_option("--threads", threads,
+                 "OpenMP threads of the solver loops, 1 to 256, before or after the subcommand (default: "
+                 "OMP_NUM_THREADS if set, else 1). Results are bitwise reproducible for a given count and "
+                 "agree across counts to round-off (README: Determinism)")
+      ->check(CLI::Range(1, kelvin::kMaxThreads));
+  app.fallthrough();  // subcommands pass --threads up to here, so `kelvin run CASE --threads 2` works
   app.footer("Exit codes: 0 success, 1 run or write failure, 2 bad command line or configuration.\n"
              "See `kelvin keys` for every case-file key; `kelvin reference --help` for the Eulerian reference.");
 
@@ -118,7 +172,9 @@ int real_main(int argc, char** argv) {
   run->add_option("-o,--out", out_dir,
                   "Output directory (required, no default; created if absent, files replaced atomically): "
                   "diagnostics.csv, circulation.csv, loops.csv, summary.json, pv.csv, pv_loops.csv, and "
-                  "snapshots/snapshot_<revolutions>.nc plus gnuplot text files when output.snapshots is set")
+                  "snapshots/snapshot_<revolutions>.nc plus gnuplot text files when output.snapshots is set, and "
+                  "checkpoint.bin while a run is unfinished (output.checkpoint_every, SIGINT, SIGTERM); other files "
+                  "in DIR are left alone")
       ->required();
   run->add_option("--set", sets,
                   "Override a case-file key before validation, as key=value with a TOML value in the key's unit "
@@ -128,6 +184,11 @@ int real_main(int argc, char** argv) {
       ->allow_extra_args(false)
       ->type_name("KEY=VALUE");
   run->add_flag("-q,--quiet", quiet, "No progress line and no summary table (default: off)");
+  bool restart = false;
+  run->add_flag("--restart", restart,
+                "Continue from DIR/checkpoint.bin (written every output.checkpoint_every steps and when SIGINT or "
+                "SIGTERM stops a run) to outputs bitwise identical to an uninterrupted run; the case file, --set "
+                "options and binary must be those of the interrupted run (default: off)");
 
   app.add_subcommand("keys", "Print every case-file key with its type, default, unit and allowed range (Markdown).");
   // Listed for --help only: `kelvin reference` is dispatched above, before this parser runs.
@@ -149,6 +210,13 @@ int real_main(int argc, char** argv) {
     return exit_usage;
   }
 
+  try {
+    kelvin::set_solver_threads(threads);
+  } catch (const std::invalid_argument& e) {
+    error(std::string(e.what()) + " (see kelvin --help)");
+    return exit_usage;
+  }
+
   if (app.got_subcommand("keys")) {
     std::cout << kelvin::config_keys_markdown();
     return exit_ok;
@@ -161,7 +229,7 @@ int real_main(int argc, char** argv) {
     study_cmd.args = args;
     return kelvin::study::run_study_command(study_cmd);
   }
-  return cmd_run(args, config_path, out_dir, sets, quiet);
+  return cmd_run(args, config_path, out_dir, sets, quiet, restart);
 }
 
 }  // namespace

@@ -26,8 +26,15 @@ struct Physics {
   double area() const { return L * L; }
 
   // Fold a coordinate into [origin, origin + L) with floor (never truncation: METHOD 4).
-  double wrap_x(double x) const { return x - L * std::floor((x - x0) / L); }
-  double wrap_y(double y) const { return y - L * std::floor((y - y0) / L); }
+  // The first test is the common case of a particle still inside the box, where the floor
+  // is 0 and x comes back unchanged: d = x - x0 in [0, L) implies fl(d / L) < 1.
+  double wrap_x(double x) const { return wrap(x, x0); }
+  double wrap_y(double y) const { return wrap(y, y0); }
+  double wrap(double x, double origin) const {
+    const double d = x - origin;
+    if (d >= 0 && d < L) return x;
+    return x - L * std::floor(d / L);
+  }
   // Minimum image of a separation (periodic) or the separation itself (free space).
   double min_image(double d) const { return periodic ? d - L * std::nearbyint(d / L) : d; }
 };

@@ -9,13 +9,11 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "solver/bspline.hpp"
 #include "solver/loops.hpp"
 
 namespace kelvin {
 
 namespace {
-inline int fold(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
@@ -175,18 +173,15 @@ PvDiagnostics::PvDiagnostics(const Physics& phys, int n_grid, const Particles& m
                              const Tracers& tracers0, bool every_sample_M)
     : phys_(phys),
       n_(n_grid),
-      np_(n_grid + 3),
       dx_(phys.L / n_grid),
       N_(massive0.size()),
-      hp_(static_cast<std::size_t>(np_) * np_, 0.0),
-      hup_(hp_.size(), 0.0),
-      hvp_(hp_.size(), 0.0),
+      grid_(std::max(n_grid, 4), phys.L, phys.x0, phys.y0),
       h_(static_cast<std::size_t>(n_) * n_, 0.0),
       u_(h_.size(), 0.0),
       v_(h_.size(), 0.0),
       zeta_(h_.size(), 0.0),
       q_(h_.size(), 0.0),
-      qpad_(hp_.size(), 0.0),
+      qpad_(grid_.padded_size(), 0.0),
       uhat_(static_cast<std::size_t>(n_) * (n_ / 2 + 1)),
       fft_(n_grid),
       qk_(N_, 0.0),
@@ -237,55 +232,9 @@ PvDiagnostics::PvDiagnostics(const Physics& phys, int n_grid, const Particles& m
   for (std::size_t l = 0; l < loops_.size(); ++l) loops_[l].inside0 = loops0[l].inside;
 }
 
-double PvDiagnostics::grid_coord(double x, double origin) const {
-  double s = (x - origin) / dx_;
-  if (s >= 0 && s < n_) return s;
-  if (!std::isfinite(s)) throw std::domain_error("PV diagnostics: non-finite particle position");
-  s -= n_ * std::floor(s / n_);
-  return s < n_ ? s : 0.0;
-}
-
 void PvDiagnostics::evaluate_fields(const Particles& p) {
-  // Spread h, hu, hv on the padded grid (as HPM step 1), then fold the halo.
-  std::fill(hp_.begin(), hp_.end(), 0.0);
-  std::fill(hup_.begin(), hup_.end(), 0.0);
-  std::fill(hvp_.begin(), hvp_.end(), 0.0);
-  const double inv_area = 1.0 / (dx_ * dx_);
-  double wx[4], wy[4], dwx[4], dwy[4];
-  for (std::size_t k = 0; k < N_; ++k) {
-    const double sx = grid_coord(p.x[k], phys_.x0), sy = grid_coord(p.y[k], phys_.y0);
-    const int ix = static_cast<int>(sx), iy = static_cast<int>(sy);
-    CubicBSpline::weights(sx - ix, wx, dwx);
-    CubicBSpline::weights(sy - iy, wy, dwy);
-    const double mk = p.m[k] * inv_area;
-    const double mu = mk * p.u[k], mv = mk * p.v[k];
-    const std::size_t off = static_cast<std::size_t>(ix) * np_ + iy;
-    for (int a = 0; a < 4; ++a) {
-      const std::size_t r = off + static_cast<std::size_t>(a) * np_;
-      double* hr = hp_.data() + r;
-      double* ur = hup_.data() + r;
-      double* vr = hvp_.data() + r;
-      for (int b = 0; b < 4; ++b) {
-        const double wab = wx[a] * wy[b];
-        hr[b] += mk * wab;
-        ur[b] += mu * wab;
-        vr[b] += mv * wab;
-      }
-    }
-  }
-  std::fill(h_.begin(), h_.end(), 0.0);
-  std::fill(u_.begin(), u_.end(), 0.0);
-  std::fill(v_.begin(), v_.end(), 0.0);
-  for (int P = 0; P < np_; ++P) {
-    const std::size_t row = static_cast<std::size_t>(fold(P - 1, n_)) * n_;
-    for (int Q = 0; Q < np_; ++Q) {
-      const std::size_t dst = row + fold(Q - 1, n_);
-      const std::size_t src = static_cast<std::size_t>(P) * np_ + Q;
-      h_[dst] += hp_[src];
-      u_[dst] += hup_[src];
-      v_[dst] += hvp_[src];
-    }
-  }
+  // Spread h, hu, hv (HPM step 1 and its first moments; spline_grid.cpp).
+  grid_.spread3(p.x, p.y, p.m, p.u, p.v, 1.0 / (dx_ * dx_), h_, u_, v_);
   h_min_ = INFINITY;
   for (std::size_t q = 0; q < h_.size(); ++q) {
     h_min_ = std::min(h_min_, h_[q]);
@@ -322,26 +271,8 @@ void PvDiagnostics::evaluate_fields(const Particles& p) {
   for (std::size_t q = 0; q < q_.size(); ++q)
     q_[q] = h_[q] > 0 ? (zeta_[q] + phys_.f0) / h_[q] : kNaN;
   // q at the particles: q_k = sum_ij q_ij psi_ij(X_k), from a padded copy.
-  for (int P = 0; P < np_; ++P) {
-    const double* row = q_.data() + static_cast<std::size_t>(fold(P - 1, n_)) * n_;
-    double* out = qpad_.data() + static_cast<std::size_t>(P) * np_;
-    for (int Q = 0; Q < np_; ++Q) out[Q] = row[fold(Q - 1, n_)];
-  }
-  for (std::size_t k = 0; k < N_; ++k) {
-    const double sx = grid_coord(p.x[k], phys_.x0), sy = grid_coord(p.y[k], phys_.y0);
-    const int ix = static_cast<int>(sx), iy = static_cast<int>(sy);
-    CubicBSpline::weights(sx - ix, wx, dwx);
-    CubicBSpline::weights(sy - iy, wy, dwy);
-    const double* base = qpad_.data() + static_cast<std::size_t>(ix) * np_ + iy;
-    double s = 0;
-    for (int a = 0; a < 4; ++a) {
-      const double* row = base + static_cast<std::size_t>(a) * np_;
-      double r = 0;
-      for (int b = 0; b < 4; ++b) r += row[b] * wy[b];
-      s += wx[a] * r;
-    }
-    qk_[k] = s;
-  }
+  grid_.fill_padded(q_, qpad_);
+  grid_.interpolate(qpad_.data(), p.x, p.y, qk_);
 }
 
 void PvDiagnostics::enstrophies(const Particles& p, double q2[3], double q3[3], double qa2[3]) const {

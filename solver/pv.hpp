@@ -72,6 +72,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/spline_grid.hpp"
 #include "solver/hpm/fft.hpp"
 #include "solver/particles.hpp"
 #include "solver/physics.hpp"
@@ -199,18 +200,17 @@ class PvDiagnostics {
     std::size_t ring, M;
     long inside0;
   };
-  double grid_coord(double x, double origin) const;
   void evaluate_fields(const Particles& p);  // h, hu, hv -> u, v, zeta, q, q_k
   void evaluate_loops(const Particles& p, const Tracers& tr, std::vector<LoopPv>& loops);
   // Q_f for f = q^2, q^3, (q - f0/H)^2 into q2[3], q3[3], qa2[3]: fixed, particles, grid.
   void enstrophies(const Particles& p, double q2[3], double q3[3], double qa2[3]) const;
 
   Physics phys_;
-  int n_, np_;
+  int n_;
   double dx_;
   std::size_t N_;
-  std::vector<double> hp_, hup_, hvp_;  // padded (n+3)^2 spread accumulators
-  std::vector<double> h_, u_, v_, zeta_, q_, qpad_;
+  SplineGrid grid_;                     // spreading and interpolation, shared with HPM
+  std::vector<double> h_, u_, v_, zeta_, q_, qpad_;  // qpad_: q with its halo, (n+3)^2
   std::vector<std::complex<double>> uhat_;
   RealFft2d fft_;
   std::vector<double> qk_, qk0_;

@@ -9,7 +9,17 @@ function(kelvin_test name label)
   target_link_libraries(${name} PRIVATE kelvin_solver kelvin_study GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     KELVIN_EXE="$<TARGET_FILE:kelvin>" KELVIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  # One OpenMP thread unless a test asks for more (the suite runs tests two at a time: two
+  # processes of two threads each on two cores would stall at every OpenMP barrier).
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT OMP_NUM_THREADS=1
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# The same correctness tests on two threads (issue 5: they must pass on one and two), run one
+# at a time so that the two threads have the two cores.
+function(kelvin_test_two_threads name)
+  gtest_discover_tests(${name} TEST_PREFIX "threads2." PROPERTIES LABELS threads2
+                       ENVIRONMENT OMP_NUM_THREADS=2 RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
 endfunction()
 
 kelvin_test(test_bspline unit)
@@ -29,8 +39,17 @@ add_dependencies(test_cli kelvin)
 kelvin_test(test_wave regression)
 kelvin_test(test_circulation regression)
 kelvin_test(test_study regression)
+kelvin_test(test_work_precision regression)
 add_dependencies(test_study kelvin)
 kelvin_test(test_gate gate)
 kelvin_test(test_studies_smoke regression)
 kelvin_test(test_robustness regression)
 add_dependencies(test_robustness kelvin)
+kelvin_test(test_checkpoint regression)
+add_dependencies(test_checkpoint kelvin)
+kelvin_test(test_threads unit)
+kelvin_test_two_threads(test_hpm)
+kelvin_test_two_threads(test_integrators)
+kelvin_test_two_threads(test_circulation)
+kelvin_test_two_threads(test_sph_model)
+kelvin_test_two_threads(test_pv)

@@ -79,3 +79,25 @@ TEST(BSpline, SupportAndSmoothness) {
   EXPECT_NEAR(CubicBSpline::value(1 - 1e-12), CubicBSpline::value(1 + 1e-12), 1e-11);
   EXPECT_NEAR(CubicBSpline::derivative(1 - 1e-12), CubicBSpline::derivative(1 + 1e-12), 1e-11);
 }
+
+// The SIMD form used by the spline-grid kernels (Horner's rule on all four nodes at once) is
+// the same polynomial as the piecewise definition: 1e-15 is a few ulps of weights of size <= 1
+// (Horner and the piecewise form round differently; a wrong coefficient shows at 1e-2 or more).
+TEST(BSpline, SimdWeightsMatchThePiecewiseForm) {
+  for (int i = 0; i <= 1000; ++i) {
+    const double t = i == 1000 ? std::nextafter(1.0, 0.0) : i / 1000.0;
+    CubicBSpline::v4d w, dw;
+    CubicBSpline::weights4(t, w, dw);
+    const CubicBSpline::v4d w_only = CubicBSpline::weights4(t);
+    double sw = 0, sdw = 0;
+    for (int j = 0; j < 4; ++j) {
+      EXPECT_NEAR(w[j], CubicBSpline::value(t + 1 - j), 1e-15) << "t = " << t << ", j = " << j;
+      EXPECT_NEAR(dw[j], CubicBSpline::derivative(t + 1 - j), 1e-15) << "t = " << t << ", j = " << j;
+      EXPECT_EQ(w[j], w_only[j]);
+      sw += w[j];
+      sdw += dw[j];
+    }
+    EXPECT_NEAR(sw, 1.0, 4e-16);  // partition of unity: spreading keeps the mass
+    EXPECT_NEAR(sdw, 0.0, 4e-16);
+  }
+}

@@ -17,6 +17,7 @@
 #include "solver/config.hpp"
 #include "solver/hpm/fft.hpp"
 #include "solver/model.hpp"
+#include "solver/spline_grid.hpp"
 
 namespace kelvin {
 
@@ -46,21 +47,14 @@ class HpmModel final : public Model {
   double smoothing_symbol(int mx, int my) const;
 
  private:
-  // Grid coordinate s = (x - origin)/dx folded into [0, n); throws std::domain_error when the
-  // position is not finite (a blown-up run must not be interpolated silently).
-  double grid_coord(double x, double origin) const;
-  void fill_padded(const std::vector<double>& src, std::vector<double>& dst) const;
-
   Physics phys_;
   int n_;
   double dx_, alpha_;
   bool grid_gradient_force_;
+  SplineGrid grid_;                  // spreading and gathering (spline_grid.hpp)
   std::vector<double> h_, g_;        // n*n
-  // Padded (n+3)^2 copies: padded index P = i + 1 for i in [-1, n+1], so every 4x4 stencil of
-  // a point in [0, n)^2 is contiguous and unfolded. hp_ accumulates the spread before folding;
-  // gp_ (and the control's gdxp_, gdyp_) hold g with its periodic halo for the gathers.
-  int np_;
-  std::vector<double> hp_, gp_;
+  // gp_ (and the control's gdxp_, gdyp_) hold g with its periodic halo, (n+3)^2, for the gathers.
+  std::vector<double> gp_;
   std::vector<double> gdx_, gdy_, gdxp_, gdyp_;  // grid gradient (negative control only)
   std::vector<double> symbol_;       // n * (n/2+1), includes the 1/n^2 FFT normalisation
   mutable RealFft2d fft_;

@@ -1,0 +1,67 @@
+#pragma once
+// The periodic node grid shared by HPM (METHOD 2, paper section 5: eq. 5.1 spreading, the
+// interpolant hbar and its analytic gradient) and the PV diagnostics (which spread h, hu, hv).
+//
+// Nodes x_i = x0 + i dx, i in [0, n), dx = L / n. A point at grid coordinate s = (x - x0)/dx,
+// folded into [0, n), touches the four nodes floor(s) - 1 ... floor(s) + 2 in each direction
+// with the cubic B-spline weights of bspline.hpp. Fields the kernels read or accumulate live on
+// a padded (n+3)^2 copy, padded index P = i + 1 for i in [-1, n+1], so every 4x4 stencil is
+// contiguous and unfolded; fold_padded / fill_padded convert to and from the n^2 layout.
+//
+// Speed (issue 5): the four weights of a direction are one 4-wide SIMD polynomial
+// (CubicBSpline::weights4); a stencil row is one 4-wide load or store. Spreading, gathering and
+// interpolating run on OpenMP threads when the build has OpenMP:
+//   - gathers: every point is computed by one thread, so results do not depend on the thread
+//     count at all;
+//   - spreading: the points are cut into as many contiguous chunks as there are threads
+//     (omp_get_max_threads() at the call), each chunk accumulates into its own padded grid, and
+//     the grids are summed in chunk order. Results are bitwise reproducible for a given thread
+//     count; between thread counts they differ by the reassociation of those sums (round-off).
+// A non-finite position raises std::domain_error after the parallel loop (never inside it).
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace kelvin {
+
+class SplineGrid {
+ public:
+  SplineGrid(int n, double L, double x0, double y0);
+
+  int n() const { return n_; }
+  int padded_n() const { return np_; }
+  std::size_t padded_size() const { return static_cast<std::size_t>(np_) * np_; }
+  double dx() const { return dx_; }
+
+  // out[i*n + j] = scale * sum_k m_k psi_ij(X_k)   (out has n^2 entries; overwritten).
+  void spread(std::span<const double> x, std::span<const double> y, std::span<const double> m,
+              double scale, std::span<double> out);
+  // The PV diagnostics' three moments in one pass: scale * sum_k m_k (1, u_k, v_k) psi_ij(X_k).
+  void spread3(std::span<const double> x, std::span<const double> y, std::span<const double> m,
+               std::span<const double> u, std::span<const double> v, double scale,
+               std::span<double> out_h, std::span<double> out_hu, std::span<double> out_hv);
+
+  // Padded copy with periodic halo: dst[P][Q] = src[(P-1) mod n][(Q-1) mod n].
+  void fill_padded(std::span<const double> src, std::span<double> dst) const;
+
+  // Interpolation of a padded field gp: out[k] = sum_ij g_ij psi_ij(X_k).
+  void interpolate(const double* gp, std::span<const double> x, std::span<const double> y,
+                   std::span<double> out) const;
+  // Analytic gradient of the interpolant: (gx, gy)[k] = sum_ij g_ij grad psi_ij(X_k).
+  void gradient(const double* gp, std::span<const double> x, std::span<const double> y,
+                std::span<double> gx, std::span<double> gy) const;
+  // Two padded fields interpolated at once (the grid-gradient negative control of HPM).
+  void interpolate2(const double* ap, const double* bp, std::span<const double> x,
+                    std::span<const double> y, std::span<double> a, std::span<double> b) const;
+
+ private:
+  template <int F>
+  void spread_impl(std::span<const double> x, std::span<const double> y, std::span<const double> m,
+                   const double* u, const double* v, double scale, double* const out[]);
+
+  int n_, np_;
+  double dx_, inv_dx_, x0_, y0_;
+  std::vector<double> acc_;  // per-chunk padded accumulators, F * chunks * (n+3)^2
+};
+
+}  // namespace kelvin

@@ -1,0 +1,56 @@
+// Thread count of the solver loops; see threads.hpp.
+#include "solver/threads.hpp"
+
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace kelvin {
+
+namespace {
+int from_environment() {
+  const char* env = std::getenv("OMP_NUM_THREADS");
+  if (!env || !*env) return 1;
+  const std::string s(env);
+  std::size_t used = 0;
+  long n = 0;
+  try {
+    n = std::stol(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != s.size() || n < 1 || n > kMaxThreads)
+    throw std::invalid_argument("OMP_NUM_THREADS = '" + s + "': expected a whole number in [1, " +
+                                std::to_string(kMaxThreads) + "] (or leave it unset for one thread)");
+  return static_cast<int>(n);
+}
+}  // namespace
+
+int set_solver_threads(int requested) {
+  if (requested < 0 || requested > kMaxThreads)
+    throw std::invalid_argument("--threads " + std::to_string(requested) + ": expected a whole number in [1, " +
+                                std::to_string(kMaxThreads) + "]");
+  const int n = requested > 0 ? requested : from_environment();
+#ifdef _OPENMP
+  omp_set_dynamic(0);  // the chunk count of spreading must be exactly the thread count
+  omp_set_num_threads(n);
+#else
+  if (n != 1)
+    throw std::invalid_argument("this kelvin was built without OpenMP (KELVIN_OPENMP=OFF): only one thread");
+#endif
+  return n;
+}
+
+int solver_threads() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+}  // namespace kelvin

@@ -1,0 +1,170 @@
+// Threads (issue 5, determinism): spreading with per-thread grids summed in chunk order is
+// bitwise reproducible for a given thread count and agrees across thread counts to round-off;
+// gathers and the element-wise integrator loops do not depend on the thread count at all.
+// Without OpenMP (KELVIN_OPENMP=OFF) the multi-thread tests are skipped.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "solver/hpm/hpm_model.hpp"
+#include "solver/spline_grid.hpp"
+#include "solver/threads.hpp"
+#include "test_support.hpp"
+
+namespace kelvin {
+namespace {
+
+using testing::Sim;
+using testing::small_two_vortex;
+
+// Runs f with n OpenMP threads, then restores one thread (the suite's default).
+std::string sci(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3e", v);
+  return b;
+}
+
+template <class F>
+auto with_threads(int n, F f) {
+  set_solver_threads(n);
+  auto r = f();
+  set_solver_threads(1);
+  return r;
+}
+
+#ifdef _OPENMP
+constexpr bool kHaveOpenMp = true;
+#else
+constexpr bool kHaveOpenMp = false;
+#endif
+
+// Scattered points (a fixed pseudo-random sequence), some outside the box as tracers are.
+struct Points {
+  std::vector<double> x, y, m;
+};
+Points scattered(std::size_t n, const Physics& ph) {
+  Points p;
+  unsigned long s = 12345;
+  auto next = [&] {
+    s = s * 6364136223846793005UL + 1442695040888963407UL;
+    return static_cast<double>(s >> 11) / 9007199254740992.0;  // [0, 1)
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    p.x.push_back(ph.x0 + (1.4 * next() - 0.2) * ph.L);
+    p.y.push_back(ph.y0 + (1.4 * next() - 0.2) * ph.L);
+    p.m.push_back(0.5 + next());
+  }
+  return p;
+}
+
+TEST(Threads, SpreadIsReproducibleAndAgreesAcrossThreadCounts) {
+  if (!kHaveOpenMp) GTEST_SKIP() << "built without OpenMP";
+  const Physics ph;
+  const Points p = scattered(50000, ph);
+  SplineGrid grid(32, ph.L, ph.x0, ph.y0);
+  auto spread = [&] {
+    std::vector<double> h(32 * 32);
+    grid.spread(p.x, p.y, p.m, 1.0, h);
+    return h;
+  };
+  const auto h1 = with_threads(1, spread);
+  const auto h2 = with_threads(2, spread);
+  const auto h2b = with_threads(2, spread);
+  const auto h3 = with_threads(3, spread);
+  EXPECT_EQ(h2, h2b) << "two threads, two calls: not bitwise identical";
+  // Each node sums about 50000 * 16 / 1024 = 780 terms of size <= 1.5; reassociating the sum
+  // into 2 or 3 partial sums changes it by a few ulps of the total (about 500): 1e-12 relative
+  // leaves a margin of about 100 over what reassociation can do.
+  double worst = 0, total = 0;
+  for (std::size_t q = 0; q < h1.size(); ++q) {
+    worst = std::max({worst, std::abs(h2[q] - h1[q]) / h1[q], std::abs(h3[q] - h1[q]) / h1[q]});
+    total += h1[q];
+  }
+  EXPECT_LT(worst, 1e-12);
+  double mass = 0;
+  for (double m : p.m) mass += m;
+  EXPECT_NEAR(total, mass, 1e-12 * mass);  // the weights sum to one: spreading keeps the mass
+  RecordProperty("max_relative_difference_1_vs_2_3_threads", sci(worst));
+}
+
+TEST(Threads, GathersDoNotDependOnTheThreadCount) {
+  if (!kHaveOpenMp) GTEST_SKIP() << "built without OpenMP";
+  const Physics ph;
+  const Points p = scattered(20000, ph);
+  SplineGrid grid(32, ph.L, ph.x0, ph.y0);
+  std::vector<double> g(32 * 32), gp(grid.padded_size());
+  for (int i = 0; i < 32; ++i)
+    for (int j = 0; j < 32; ++j) g[i * 32 + j] = std::sin(0.3 * i) * std::cos(0.7 * j) + 0.01 * i * j;
+  grid.fill_padded(g, gp);
+  auto gather = [&] {
+    std::vector<double> gx(p.x.size()), gy(p.x.size()), v(p.x.size());
+    grid.gradient(gp.data(), p.x, p.y, gx, gy);
+    grid.interpolate(gp.data(), p.x, p.y, v);
+    gx.insert(gx.end(), gy.begin(), gy.end());
+    gx.insert(gx.end(), v.begin(), v.end());
+    return gx;
+  };
+  EXPECT_EQ(with_threads(1, gather), with_threads(2, gather));
+}
+
+// A whole HPM run with tracers: the same thread count twice gives the same bits; one against
+// two threads differ only through the round-off of spreading, which the smooth flow carries
+// along without amplifying much over 200 steps.
+TEST(Threads, HpmRunIsReproducibleAndAgreesAcrossThreadCounts) {
+  if (!kHaveOpenMp) GTEST_SKIP() << "built without OpenMP";
+  RunConfig c = small_two_vortex(64, 16);
+  c.rings[0].M = 4000;  // above the parallel threshold, so the tracer loops are threaded too
+  c.rings[0].sample_M = {4000};
+  auto run = [&] {
+    Sim s(c);
+    s.steps(find_integrator("strang"), 0.01, 200);
+    std::vector<double> out = s.p.x;
+    out.insert(out.end(), s.p.u.begin(), s.p.u.end());
+    out.insert(out.end(), s.tr.p.x.begin(), s.tr.p.x.end());
+    out.insert(out.end(), s.tr.p.v.begin(), s.tr.p.v.end());
+    return out;
+  };
+  const auto a1 = with_threads(1, run);
+  const auto a2 = with_threads(2, run);
+  const auto b2 = with_threads(2, run);
+  EXPECT_EQ(a2, b2) << "two threads, two runs: not bitwise identical";
+  double worst = 0;
+  for (std::size_t k = 0; k < a1.size(); ++k) worst = std::max(worst, std::abs(a2[k] - a1[k]));
+  // Positions and velocities are O(1); round-off of 1e-16 per step, grown by the flow's strain
+  // over 200 steps (one revolution), stays far below 1e-9. A real threading bug (a race, a
+  // missed chunk) would show at the size of a particle's contribution, 1e-4 or more.
+  EXPECT_LT(worst, 1e-9);
+  RecordProperty("max_abs_difference_1_vs_2_threads", sci(worst));
+}
+
+TEST(Threads, ThreadCountIsValidated) {
+  EXPECT_THROW(set_solver_threads(-1), std::invalid_argument);
+  EXPECT_THROW(set_solver_threads(kMaxThreads + 1), std::invalid_argument);
+  const char* saved = std::getenv("OMP_NUM_THREADS");
+  const std::string keep = saved ? saved : "";
+  for (const char* bad : {"two", "0", "-3", "2x", "100000"}) {
+    setenv("OMP_NUM_THREADS", bad, 1);
+    try {
+      set_solver_threads(0);
+      ADD_FAILURE() << "OMP_NUM_THREADS=" << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("OMP_NUM_THREADS"), std::string::npos) << e.what();
+    }
+  }
+  unsetenv("OMP_NUM_THREADS");
+  EXPECT_EQ(set_solver_threads(0), 1);  // unset: one thread, whatever the machine has
+  EXPECT_EQ(solver_threads(), 1);
+  if (saved) setenv("OMP_NUM_THREADS", keep.c_str(), 1);
+  set_solver_threads(1);
+}
+
+}  // namespace
+}  // namespace kelvin
