@@ -42,10 +42,14 @@ void kick_set(Particles& p, const std::vector<double>& gx, const std::vector<dou
   const std::size_t n = p.size();
   const double a = tau * c0;
   if (!explicit_coriolis) {
+    double* __restrict pu = p.u.data();
+    double* __restrict pv = p.v.data();
+    const double* __restrict ax = gx.data();
+    const double* __restrict ay = gy.data();
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (std::size_t k = 0; k < n; ++k) {
-      p.u[k] -= a * gx[k];
-      p.v[k] -= a * gy[k];
+      pu[k] -= a * ax[k];
+      pv[k] -= a * ay[k];
     }
   } else {
     // Negative control: forward-Euler Coriolis inside the kick, -f0 J u = (f0 v, -f0 u).
@@ -70,14 +74,32 @@ void rotate_set(Particles& p, double tau, double f0, const Physics* wrap) {
   const double sh = std::sin(0.5 * th);
   const double C = f0 != 0 ? 2 * sh * sh / f0 : 0.0;
   const std::size_t n = p.size();
+  double* __restrict px = p.x.data();
+  double* __restrict py = p.y.data();
+  double* __restrict pu = p.u.data();
+  double* __restrict pv = p.v.data();
+  if (!wrap) {
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (std::size_t k = 0; k < n; ++k) {
+      const double u = pu[k], v = pv[k];
+      px[k] += S * u + C * v;
+      py[k] += -C * u + S * v;
+      pu[k] = c * u + s * v;
+      pv[k] = -s * u + c * v;
+    }
+    return;
+  }
+  // Branch-free wrap (it vectorises): x - L floor((x - x0) / L) is x itself inside the box,
+  // the same value Physics::wrap_x returns there.
+  const double L = wrap->L, x0 = wrap->x0, y0 = wrap->y0;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t k = 0; k < n; ++k) {
-    const double u = p.u[k], v = p.v[k];
-    const double x = p.x[k] + (S * u + C * v), y = p.y[k] + (-C * u + S * v);
-    p.x[k] = wrap ? wrap->wrap_x(x) : x;
-    p.y[k] = wrap ? wrap->wrap_y(y) : y;
-    p.u[k] = c * u + s * v;
-    p.v[k] = -s * u + c * v;
+    const double u = pu[k], v = pv[k];
+    const double x = px[k] + (S * u + C * v), y = py[k] + (-C * u + S * v);
+    px[k] = x - L * std::floor((x - x0) / L);
+    py[k] = y - L * std::floor((y - y0) / L);
+    pu[k] = c * u + s * v;
+    pv[k] = -s * u + c * v;
   }
 }
 

@@ -20,12 +20,16 @@ struct StabilityBound {
   double omega_max = 0;  // fastest linear frequency [1/time]
   double dt_max = 0;     // largest stable dt of the configured integrator
   std::string detail;    // how it was computed, one line
+  // Non-empty when a derived length (HPM dx or alpha, SPH dp or hs) is not finite and positive, or
+  // the bound itself is not (e.g. domain.L = 1e300 with sph.h_factor = 1e10): names the keys
+  // involved. check_time_step refuses such a configuration, time.allow_unstable or not.
+  std::string problem;
 };
 
 StabilityBound stability_bound(const RunConfig& cfg);
 
-// Throws std::invalid_argument naming time.dt, the bound and how to force it when
-// dt > dt_max and cfg.allow_unstable is false. Returns a warning (else "") when
+// Throws std::invalid_argument with StabilityBound::problem when there is one, and naming
+// time.dt, the bound and how to force it when dt > dt_max and cfg.allow_unstable is false. Returns a warning (else "") when
 // dt > dt_max / 2: the bound is linear, and lattice and nonlinear effects need a margin
 // (the SPH cubic spline at hs = 1.3 dp blows up at dt = 0.74 dt_max on the reference case).
 std::string check_time_step(const RunConfig& cfg);

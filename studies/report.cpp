@@ -529,6 +529,25 @@ CLI::App* add_report_subcommand(CLI::App& app, ReportCommand& cmd) {
 int run_report_command(const ReportCommand& cmd) {
   const fs::path dir(cmd.reports);
   const fs::path out = cmd.out.empty() ? dir / "README.md" : fs::path(cmd.out);
+  // --out FILE, checked before any work, as `run`, `study` and `reference` check their folders:
+  // a page name (not a folder, not a FIFO or device), in a folder that is or can be made.
+  const fs::path folder = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  if (!cmd.out.empty()) {
+    std::string problem;
+    std::error_code ec;
+    const auto st = fs::status(out, ec);
+    if (!out.has_filename() || fs::is_directory(st))
+      problem = "--out " + cmd.out + ": is a directory; give the page's file name (e.g. " +
+                (out.has_filename() ? out : out.parent_path()).string() + "/README.md)";
+    else if (fs::exists(st) && !fs::is_regular_file(st))
+      problem = "--out " + cmd.out + ": exists and is not a regular file";
+    else
+      problem = output_dir_problem(folder, "--out " + cmd.out + ": its folder");
+    if (!problem.empty()) {
+      error("report: " + problem);
+      return exit_usage;
+    }
+  }
   std::vector<std::string> notes;
   std::string md;
   try {
@@ -538,6 +557,7 @@ int run_report_command(const ReportCommand& cmd) {
     return exit_usage;
   }
   try {
+    ensure_directory(folder);
     write_file_atomic(out, md);
   } catch (const std::exception& e) {
     error(std::string("report: ") + e.what());

@@ -63,20 +63,10 @@ double slope(const std::vector<double>& x, const std::vector<double>& y) {
 
 }  // namespace
 
-const std::string& binary_hash() {
-  static const std::string h = [] {
-    std::ifstream in("/proc/self/exe", std::ios::binary);
-    if (!in) return std::string("unknown");
-    std::uint64_t acc = 1469598103934665603ULL;
-    std::vector<char> buf(1 << 16);
-    while (in) {
-      in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-      acc = fnv1a(std::string_view(buf.data(), static_cast<std::size_t>(in.gcount())), acc);
-    }
-    return hex64(acc);
-  }();
-  return h;
-}
+// One implementation for records and checkpoints. Before, this hashed /proc/self/exe itself with
+// FNV-1a but the offset basis 1469598103934665603 (a digit short of 14695981039346656037): records
+// written then carry another binary hash and are recomputed once, as after any rebuild.
+const std::string& binary_hash() { return kelvin::executable_hash(); }
 
 std::map<std::string, double> reference_errors(const Snapshot& s, const reference::ReferenceSet& ref) {
   const reference::ReferenceSnapshot& r = ref.at(s.t, 1e-9 * std::max(1.0, s.t));

@@ -60,7 +60,7 @@ struct CaseRecord {
 nlohmann::json to_json(const CaseRecord& r);
 CaseRecord case_record_from_json(const nlohmann::json& j);  // throws on a malformed record
 
-// Content hash of the running executable (/proc/self/exe), 16 hex digits.
+// Content hash of the running executable: kelvin::executable_hash() (solver/provenance.hpp).
 const std::string& binary_hash();
 
 // Distil a run into a record; with a reference, the errors of its snapshots against it.

@@ -127,6 +127,11 @@ const toml::array* table_array(const toml::table& root, const std::string& key, 
   return a;
 }
 
+// Ranges of the integer axes, those of the keys they set (solver/config_io.cpp): particles.n in
+// [2, 8192], rings.M in [3, 10000000]; with grid = "ppc", hpm.grid = N/sqrt(ppc) >= 4 bounds ppc.
+constexpr double min_N = 2, max_N = 8192, min_M = 3, max_M = 10000000;
+constexpr double max_ppc = (max_N / 4) * (max_N / 4);  // 4194304
+
 void validate_axis(const AxisSpec& ax, const std::string& where, const std::string& file) {
   const std::string at = file + ": " + where;
   if (ax.values.size() < 3)
@@ -142,8 +147,15 @@ void validate_axis(const AxisSpec& ax, const std::string& where, const std::stri
   const bool dec = std::is_sorted(ax.values.rbegin(), ax.values.rend());
   if (!inc && !dec) throw StudyError(at + ".values is not monotone; list the levels coarse to fine or fine to coarse");
   if (ax.name == "M" || ax.name == "N") {
-    for (double v : ax.values)
+    // The levels become rings[0].M / particles.n overrides (integers): keep them in those keys' ranges.
+    const double lo = ax.name == "M" ? min_M : min_N, hi = ax.name == "M" ? max_M : max_N;
+    const char* key = ax.name == "M" ? "rings.M" : "particles.n";
+    for (double v : ax.values) {
       if (v != std::floor(v)) throw StudyError(at + ".values: " + fmt(v) + " is not a whole number");
+      if ((ax.name == "N" && v < lo) || v > hi)  // M < 3 gets its own message below
+        throw StudyError(at + ".values: " + ax.name + " = " + fmt(v) + " is out of range: must be in [" + fmt(lo) +
+                         ", " + fmt(hi) + "] (the range of " + key + ")");
+    }
   }
   if (ax.name == "M") {
     const double top = sorted.back();
@@ -259,7 +271,11 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
       if (ax.name == "N") {
         ax.grid_rule = r.str("grid", "ppc");
         if (ax.grid_rule != "ppc" && ax.grid_rule != "fixed") r.fail("grid", "must be \"ppc\" or \"fixed\"");
-        ax.ppc = static_cast<int>(r.number("ppc", 16));
+        const double ppc = r.number("ppc", 16);
+        if (!(ppc == std::floor(ppc) && ppc >= 1 && ppc <= max_ppc))
+          r.fail("ppc", "= " + fmt(ppc) + " is out of range: must be a whole number in [1, " + fmt(max_ppc) +
+                            "] (particles per grid cell, a square: 1, 4, 16, 64, ...)");
+        ax.ppc = static_cast<int>(ppc);
         r.check_unknown({"name", "values", "grid", "ppc"});
       } else {
         r.check_unknown({"name", "values"});

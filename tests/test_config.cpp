@@ -194,6 +194,27 @@ TEST(Config, TimeStepMustBePositive) {
   EXPECT_EQ(m, "case.toml:2: time.dt = -0.01 is out of range: must be > 0 [time]");
 }
 
+// Found by fuzzing (fuzz/corpus/config/case_sph_stability_bound_nan.toml): every value in range, but
+// hs = h_factor L/n overflows to infinity, the kernel transform is NaN and the bound came out
+// infinite, so time.dt = 1e6 passed. A derived length or a bound that is not finite and positive
+// is refused, with or without time.allow_unstable.
+TEST(Config, NonFiniteStabilityBoundRefused) {
+  const std::string sph_free = "[domain]\nL = 1e300\nboundary = \"free\"\n[physics]\nf0 = 0\n[particles]\nn = 2\n"
+                               "[method]\nname = \"sph\"\n[initial]\nkind = \"taylor_green\"\n";
+  for (const std::string allow : {"false", "true"})
+    expect_error(sph_free + "[sph]\nh_factor = 1e10\n[time]\ndt = 1e6\nallow_unstable = " + allow +
+                     "\n[output]\ntimes = [1e6]\n",
+                 {"SPH smoothing length hs", "= inf", "sph.h_factor = 1e+10", "domain.L = 1e+300", "particles.n = 2",
+                  "not a finite positive length"});
+  // hs finite (6.5e299), but the kernel transform is not (NaN): no usable bound.
+  expect_error(sph_free + "[time]\ndt = 1e6\n[output]\ntimes = [1e6]\n",
+               {"linear stability bound dt_max = nan", "not a finite positive time step", "physics.f0 = 0",
+                "domain.L = 1e+300", "sph.h_factor"});
+  // HPM: alpha = hpm.alpha L/grid overflows.
+  expect_error("[domain]\nL = 1e300\n[hpm]\nalpha = 1e10\n" + k_minimal,
+               {"HPM smoothing length alpha", "hpm.alpha = 1e+10", "domain.L/hpm.grid", "not a finite positive length"});
+}
+
 TEST(Config, RingNeedsThreeTracers) {
   expect_error("[[rings]]\nM = 2\n" + k_minimal, {"rings[0].M = 2", "[3, "});
   expect_error("[[rings]]\nM = 100\nsample_M = [2, 100]\n" + k_minimal, {"rings[0].sample_M[0] = 2", "out of range"});

@@ -223,6 +223,12 @@ TEST_F(Robustness, OutputPathsThatCannotBeUsedAreRefused) {
       {"study " + spec + " --size smoke --out " + shell_quote((dir_ / "s").string()) + " --work " + under_file, "--work"},
       {"study " + spec + " --size smoke --out /proc/kelvin_no_such_dir", "cannot be created"},
       {"reference --out " + under_file + " --n 16 --revolutions 0.01", "is not a directory"},
+      // report --out FILE: the file's folder is checked the same way, before the page is rendered.
+      {"report --reports " + shell_quote(dir_.string()) + " --out " + shell_quote((a_file / "README.md").string()),
+       "its folder " + a_file.string() + ": exists and is not a directory"},
+      {"report --reports " + shell_quote(dir_.string()) + " --out /proc/kelvin_no_such_dir/README.md", "cannot be created"},
+      {"report --reports " + shell_quote(dir_.string()) + " --out " + shell_quote(dir_.string()), "is a directory"},
+      {"report --reports " + shell_quote(dir_.string()) + " --out /dev/null", "not a regular file"},
   };
   for (const auto& b : bad) {
     SCOPED_TRACE(b.args);

@@ -54,6 +54,7 @@ void expect_study_error(const fs::path& f, const std::vector<std::string>& fragm
 
 TEST_F(Study, BadStudyFilesNameTheProblem) {
   const std::string fit = "[[fits]]\nquantity = \"circulation\"\naxis = \"M\"\n";
+  const std::string fit_n = "[[fits]]\nquantity = \"energy\"\naxis = \"N\"\n";
   struct Bad { std::string body; std::vector<std::string> fragments; };
   const Bad bad[] = {
       {"[[axes]]\nname = \"K\"\nvalues = [1, 2, 3]\n" + fit, {"axes[0].name", "not a refinement axis", "M, dt, N"}},
@@ -73,6 +74,16 @@ TEST_F(Study, BadStudyFilesNameTheProblem) {
       {"[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n" + fit + "[[variants]]\nname = \"a\"\nexpect = \"maybe\"\n",
        {"variants[0].expect"}},
       {"[[axes\n", {"TOML syntax error"}},
+      // Found by fuzzing (fuzz/corpus/study/study_ppc_*.toml, study_n_huge.toml): a division by zero
+      // and out-of-range float-to-integer casts before these checks.
+      {"[[axes]]\nname = \"N\"\nvalues = [16, 32, 64]\nppc = 0\n" + fit_n, {"axes[0].ppc", "out of range", "[1, 4194304]"}},
+      {"[[axes]]\nname = \"N\"\nvalues = [16, 32, 64]\nppc = -4\n" + fit_n, {"axes[0].ppc", "[1, 4194304]"}},
+      {"[[axes]]\nname = \"N\"\nvalues = [16, 32, 64]\nppc = 1e10\n" + fit_n, {"axes[0].ppc", "[1, 4194304]"}},
+      {"[[axes]]\nname = \"N\"\nvalues = [16, 32, 64]\nppc = 2.5\n" + fit_n, {"axes[0].ppc", "whole number"}},
+      {"[[axes]]\nname = \"N\"\nvalues = [1e300, 2e300, 4e300]\n" + fit_n,
+       {"axes[0].values", "N = 1e+300", "out of range", "[2, 8192]", "particles.n"}},
+      {"[[axes]]\nname = \"N\"\nvalues = [1, 2, 4]\ngrid = \"fixed\"\n" + fit_n, {"N = 1 ", "[2, 8192]"}},
+      {"[[axes]]\nname = \"M\"\nvalues = [1e8, 2e8, 4e8]\n" + fit, {"axes[0].values", "out of range", "[3, 10000000]", "rings.M"}},
   };
   for (const auto& b : bad) expect_study_error(study(b.body), b.fragments);
   expect_study_error(dir_ / "missing.toml", {"no such study file"});
