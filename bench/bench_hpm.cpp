@@ -174,7 +174,9 @@ BENCHMARK(BM_HpmSpread)->Apply(sizes);
 BENCHMARK(BM_HpmSmooth)->Apply(sizes);
 BENCHMARK(BM_HpmGather)->Apply(sizes);
 BENCHMARK(BM_HpmStrangStep)->Apply(sizes);
-BENCHMARK(BM_HpmStrangStepWithTracers)->Args({128, 32, 3200, 1})->Args({128, 32, 3200, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
+// 16384 tracers, as many as particles: their cost (about 0.15 ms a step) stands well above the
+// run-to-run noise of a step (a few percent of 0.35 ms), which 3200 tracers would not.
+BENCHMARK(BM_HpmStrangStepWithTracers)->Args({128, 32, 16384, 1})->Args({128, 32, 16384, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_TracerGather)->Args({128, 32, 3200, 1})->Args({128, 32, 3200, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_CirculationStudyRun)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -113,11 +113,14 @@ int main(int argc, char** argv) {
     md << "| cost per particle flat within 20% from 128^2 to 1024^2 (" << ts << (t == 1 ? " thread" : " threads")
        << ") | " << num("%.2f", a) << " -> " << num("%.2f ns", b) << " | " << verdict(std::abs(b / a - 1), 0.2) << " |\n";
   }
-  const double with = med_us("BM_HpmStrangStepWithTracers/128/32/3200/1/real_time");
-  const double per_tracer = (with - s128_1) * 1e3 / 3200;
-  const double kick = med_ns("BM_HpmGather/128/32/1/real_time");
-  md << "| a tracer costs no more than a particle's kick (step with 3200 tracers minus step without, per tracer, vs "
-        "the particles' gather per particle; one thread) | "
+  // A tracer is gathered, kicked and drifted like a particle but never spread: compare the
+  // step's extra cost per tracer with a particle's share of the step without spread and smooth.
+  const double with = med_us("BM_HpmStrangStepWithTracers/128/32/16384/1/real_time");
+  const double per_tracer = (with - s128_1) * 1e3 / 16384;
+  const double kick = (s128_1 - med_us("BM_HpmSpread/128/32/1/real_time") - med_us("BM_HpmSmooth/128/32/1/real_time")) *
+                      1e3 / 16384;
+  md << "| a tracer costs no more than a particle's kick (step with 16384 tracers minus step without, per tracer, vs "
+        "a particle's step cost without spread and smooth: its gather, kicks and drift; one thread) | "
      << num("%.1f ns per tracer", per_tracer) << " vs " << num("%.1f ns", kick) << " | "
      << verdict(per_tracer, kick * 1.05) << " |\n";
   const double sph = med_ns("BM_SphStep<WendlandC2>/128");
