@@ -75,6 +75,13 @@ SplineGrid::SplineGrid(int n, double L, double x0, double y0)
   if (n < 4) throw std::invalid_argument("spline grid: at least 4 nodes per side are needed");
 }
 
+bool SplineGrid::stencil(double x, double y, std::size_t& off, double& tx, double& ty) const {
+  int ix, iy;
+  if (!locate(x, x0_, inv_dx_, n_, ix, tx) || !locate(y, y0_, inv_dx_, n_, iy, ty)) return false;
+  off = static_cast<std::size_t>(ix) * np_ + iy;
+  return true;
+}
+
 void SplineGrid::fill_padded(std::span<const double> src, std::span<double> dst) const {
   for (int P = 0; P < np_; ++P) {
     const double* row = src.data() + static_cast<std::size_t>(fold(P - 1, n_)) * n_;
@@ -104,14 +111,13 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
     }
     const std::size_t k0 = N * c / chunks, k1 = N * (c + 1) / chunks;
     for (std::size_t k = k0; k < k1; ++k) {
-      int ix, iy;
+      std::size_t off;
       double tx, ty;
-      if (!locate(x[k], x0_, inv_dx_, n_, ix, tx) || !locate(y[k], y0_, inv_dx_, n_, iy, ty)) {
+      if (!stencil(x[k], y[k], off, tx, ty)) {
         bad = true;
         continue;
       }
       const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
-      const std::size_t off = static_cast<std::size_t>(ix) * np_ + iy;
       const double q = m[k] * scale;
       if constexpr (F == 1) {
         for (int a = 0; a < 4; ++a) {
@@ -169,15 +175,15 @@ void SplineGrid::interpolate(const double* gp, std::span<const double> x,
   bool bad = false;
 #pragma omp parallel for schedule(static) reduction(|| : bad) if (x.size() >= kParallelMinPoints)
   for (std::ptrdiff_t k = 0; k < N; ++k) {
-    int ix, iy;
+    std::size_t off;
     double tx, ty;
-    if (!locate(x[k], x0_, inv_dx_, n_, ix, tx) || !locate(y[k], y0_, inv_dx_, n_, iy, ty)) {
+    if (!stencil(x[k], y[k], off, tx, ty)) {
       bad = true;
       out[k] = NAN;
       continue;
     }
     const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
-    const double* base = gp + static_cast<std::size_t>(ix) * np + iy;
+    const double* base = gp + off;
     const v4d r = wx[0] * load4(base) + wx[1] * load4(base + np) + wx[2] * load4(base + 2 * np) +
                   wx[3] * load4(base + 3 * np);
     out[k] = hsum(r * wy);
@@ -194,9 +200,9 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
   bool bad = false;
 #pragma omp parallel for schedule(static) reduction(|| : bad) if (x.size() >= kParallelMinPoints)
   for (std::ptrdiff_t k = 0; k < N; ++k) {
-    int ix, iy;
+    std::size_t off;
     double tx, ty;
-    if (!locate(x[k], x0_, inv_dx_, n_, ix, tx) || !locate(y[k], y0_, inv_dx_, n_, iy, ty)) {
+    if (!stencil(x[k], y[k], off, tx, ty)) {
       bad = true;
       gx[k] = gy[k] = NAN;
       continue;
@@ -204,7 +210,7 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
     v4d wx, dwx, wy, dwy;
     CubicBSpline::weights4(tx, wx, dwx);
     CubicBSpline::weights4(ty, wy, dwy);
-    const double* base = gp + static_cast<std::size_t>(ix) * np + iy;
+    const double* base = gp + off;
     const v4d r0 = load4(base), r1 = load4(base + np), r2 = load4(base + 2 * np), r3 = load4(base + 3 * np);
     const v4d ax = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
     const v4d ay = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
@@ -224,15 +230,14 @@ void SplineGrid::interpolate2(const double* ap, const double* bp, std::span<cons
   bool bad = false;
 #pragma omp parallel for schedule(static) reduction(|| : bad) if (x.size() >= kParallelMinPoints)
   for (std::ptrdiff_t k = 0; k < N; ++k) {
-    int ix, iy;
+    std::size_t off;
     double tx, ty;
-    if (!locate(x[k], x0_, inv_dx_, n_, ix, tx) || !locate(y[k], y0_, inv_dx_, n_, iy, ty)) {
+    if (!stencil(x[k], y[k], off, tx, ty)) {
       bad = true;
       a[k] = b[k] = NAN;
       continue;
     }
     const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
-    const std::size_t off = static_cast<std::size_t>(ix) * np + iy;
     v4d ra = wx[0] * load4(ap + off), rb = wx[0] * load4(bp + off);
     for (int i = 1; i < 4; ++i) {
       ra += wx[i] * load4(ap + off + i * np);

@@ -55,6 +55,10 @@ class SplineGrid {
                     std::span<const double> y, std::span<double> a, std::span<double> b) const;
 
  private:
+  // The stencil of the point (x, y): offset of its first node on the padded grid and the
+  // offsets t in [0, 1) of each direction; false when a coordinate is not finite.
+  bool stencil(double x, double y, std::size_t& off, double& tx, double& ty) const;
+
   template <int F>
   void spread_impl(std::span<const double> x, std::span<const double> y, std::span<const double> m,
                    const double* u, const double* v, double scale, double* const out[]);

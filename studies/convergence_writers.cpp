@@ -365,11 +365,6 @@ std::string format_latex(const ConvergenceTable& table) {
 
 // ---- JSON ----------------------------------------------------------------------------------
 
-namespace {
-nlohmann::ordered_json number_or_null(double x) {
-  return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
-}
-}  // namespace
 
 nlohmann::ordered_json to_json(const ConvergenceTable& table) {
   using Json = nlohmann::ordered_json;

@@ -16,6 +16,7 @@
 //    null in JSON.
 //  - CSV numbers use %.17g (round-trip exact); fields holding ',', '"' or a newline are quoted
 //    (RFC 4180).
+#include <cmath>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -23,6 +24,13 @@
 #include "studies/convergence.hpp"
 
 namespace kelvin::study {
+
+// A JSON number, or null for NaN and infinities (JSON has no such numbers). J is the json type
+// of the document: nlohmann::json or nlohmann::ordered_json.
+template <class J = nlohmann::ordered_json>
+J number_or_null(double x) {
+  return std::isfinite(x) ? J(x) : J(nullptr);
+}
 
 // Provenance lines, then exactly "quantity,axis,value,t_revolutions,error", then one row per
 // point of every series, coarse -> fine, dropped points included.

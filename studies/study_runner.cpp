@@ -199,7 +199,7 @@ CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Prove
 }
 
 namespace {
-nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json num_or_null(double v) { return number_or_null<nlohmann::json>(v); }
 double num_from(const nlohmann::json& j) { return j.is_null() ? NAN : j.get<double>(); }
 }  // namespace
 

@@ -2,6 +2,8 @@
 // See work_precision.hpp.
 #include "studies/work_precision.hpp"
 
+#include "studies/convergence_writers.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -390,7 +392,7 @@ std::string format_work_precision_latex(const WorkPrecisionTable& t) {
 
 nlohmann::ordered_json to_json(const WorkPrecisionTable& t) {
   using Json = nlohmann::ordered_json;
-  auto n = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
+  auto n = [](double x) { return number_or_null<Json>(x); };
   Json j = Json::object();
   j["kelvin_work_precision"] = 1;
   j["title"] = t.title;
