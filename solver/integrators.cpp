@@ -1,8 +1,10 @@
 // Sub-flows and integrators of METHOD 3. See integrators.hpp.
 #include "solver/integrators.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -65,41 +67,122 @@ void kick_set(Particles& p, const std::vector<double>& gx, const std::vector<dou
 // Exact inertial-circle flow over tau (METHOD 3). With c = cos(f0 tau), s = sin(f0 tau):
 // Q = [[c, s], [-s, c]] and (I - Q) J^-1 / f0 = [[S, C], [-C, S]] with S = s / f0,
 // C = (1 - c) / f0 = 2 sin^2(f0 tau / 2) / f0 (no cancellation; both -> tau, 0 as f0 -> 0).
-// With `wrap` the new positions are folded into the box in the same pass (the same values
-// as a separate wrap_set afterwards, one sweep over the arrays fewer).
-void rotate_set(Particles& p, double tau, double f0, const Physics* wrap) {
+// With `kick` (gradients gx, gy and a = tau_kick c0) the velocities first take the kick
+// u - a g, the same values as kick_set before a separate rotation, one sweep fewer.
+// With `wrap` the new positions are folded into the box in the same pass (see fold_once).
+struct KickIn {
+  const double* gx;
+  const double* gy;
+  double a;
+};
+
+// Physics::wrap for coordinates at most one box outside: x - L k with k = floor(d / L) in
+// {-1, 0, 1}, d = x - x0, which for d in [-L, 2L) is k = (d >= L) - (d < 0) exactly (fl(d/L)
+// crosses an integer exactly where d/L does there), without the division. Four coordinates at
+// once as SIMD values (GCC's vectoriser does not turn the scalar form into selects).
+// `far` gets lanes set where d lies outside that range (a particle that crossed more than a box
+// in one step, or NaN); the caller then folds the whole set with Physics::wrap.
+typedef double v4d __attribute__((vector_size(32)));
+typedef long long v4l __attribute__((vector_size(32)));
+inline v4d load4(const double* p) {
+  v4d r;
+  std::memcpy(&r, p, sizeof r);
+  return r;
+}
+inline void store4(double* p, v4d v) { std::memcpy(p, &v, sizeof v); }
+
+inline v4d fold_once4(v4d x, double x0, double L, v4l& far) {
+  const v4d d = x - x0;
+  far |= ~((d >= -L) & (d < 2 * L));
+  const v4d one = {1.0, 1.0, 1.0, 1.0}, zero = {0.0, 0.0, 0.0, 0.0};
+  const v4d k = ((d >= L) ? one : zero) - ((d < 0) ? one : zero);
+  return x - L * k;
+}
+
+struct RotateCoeffs {
+  double a, c, s, S, C;  // kick a = tau c0; rotation c, s; drift S, C (rotate_set)
+  double L, x0, y0;      // the box, when wrapping
+};
+
+// Four particles of the sweep: kick (when Kick), drift-rotate, fold (when Wrap).
+template <bool Kick, bool Wrap>
+inline void rotate4(double* x, double* y, double* u, double* v, const double* gx, const double* gy,
+                    const RotateCoeffs& k, v4l& far) {
+  v4d U = load4(u), V = load4(v);
+  if constexpr (Kick) {
+    U -= k.a * load4(gx);
+    V -= k.a * load4(gy);
+  }
+  const v4d X = load4(x) + (k.S * U + k.C * V), Y = load4(y) + (-k.C * U + k.S * V);
+  if constexpr (Wrap) {
+    store4(x, fold_once4(X, k.x0, k.L, far));
+    store4(y, fold_once4(Y, k.y0, k.L, far));
+  } else {
+    store4(x, X);
+    store4(y, Y);
+  }
+  store4(u, k.c * U + k.s * V);
+  store4(v, -k.s * U + k.c * V);
+}
+
+// The sweep of rotate_set, four particles at a time. The last n mod 4 go through rotate4 too,
+// padded with copies of the last particle, so every particle takes the same operations.
+template <bool Kick, bool Wrap>
+void rotate_sweep(std::size_t n, double* px, double* py, double* pu, double* pv, const double* gx,
+                  const double* gy, const RotateCoeffs& k, const Physics* wrap) {
+  const auto blocks = static_cast<std::ptrdiff_t>(n / 4);
+  v4l far = {0, 0, 0, 0};
+#pragma omp parallel if (n >= kParallelMin)
+  {
+    v4l far_t = {0, 0, 0, 0};
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t b = 0; b < blocks; ++b) {
+      const std::size_t i = static_cast<std::size_t>(b) * 4;
+      rotate4<Kick, Wrap>(px + i, py + i, pu + i, pv + i, Kick ? gx + i : nullptr,
+                          Kick ? gy + i : nullptr, k, far_t);
+    }
+#pragma omp critical(kelvin_rotate_far)
+    far |= far_t;
+  }
+  if (const std::size_t i0 = static_cast<std::size_t>(blocks) * 4; i0 < n) {
+    double t[6][4];
+    double* const src[6] = {px, py, pu, pv, const_cast<double*>(gx), const_cast<double*>(gy)};
+    const int arrays = Kick ? 6 : 4;
+    for (int a = 0; a < arrays; ++a)
+      for (std::size_t j = 0; j < 4; ++j) t[a][j] = src[a][std::min(i0 + j, n - 1)];
+    rotate4<Kick, Wrap>(t[0], t[1], t[2], t[3], t[4], t[5], k, far);
+    for (int a = 0; a < 4; ++a)
+      for (std::size_t j = 0; i0 + j < n; ++j) src[a][i0 + j] = t[a][j];
+  }
+  if constexpr (Wrap) {
+    if (far[0] | far[1] | far[2] | far[3])
+      for (std::size_t i = 0; i < n; ++i) {
+        px[i] = wrap->wrap_x(px[i]);
+        py[i] = wrap->wrap_y(py[i]);
+      }
+  }
+}
+
+void rotate_set(Particles& p, double tau, double f0, const Physics* wrap, const KickIn* kick = nullptr) {
   const double th = f0 * tau;
   const double c = std::cos(th), s = std::sin(th);
   const double S = f0 != 0 ? s / f0 : tau;
   const double sh = std::sin(0.5 * th);
   const double C = f0 != 0 ? 2 * sh * sh / f0 : 0.0;
-  const std::size_t n = p.size();
-  double* __restrict px = p.x.data();
-  double* __restrict py = p.y.data();
-  double* __restrict pu = p.u.data();
-  double* __restrict pv = p.v.data();
-  if (!wrap) {
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::size_t k = 0; k < n; ++k) {
-      const double u = pu[k], v = pv[k];
-      px[k] += S * u + C * v;
-      py[k] += -C * u + S * v;
-      pu[k] = c * u + s * v;
-      pv[k] = -s * u + c * v;
-    }
-    return;
+  RotateCoeffs k{kick ? kick->a : 0.0, c, s, S, C, 0.0, 0.0, 0.0};
+  if (wrap) {
+    k.L = wrap->L;
+    k.x0 = wrap->x0;
+    k.y0 = wrap->y0;
   }
-  // Branch-free wrap (it vectorises): x - L floor((x - x0) / L) is x itself inside the box,
-  // the same value Physics::wrap_x returns there.
-  const double L = wrap->L, x0 = wrap->x0, y0 = wrap->y0;
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t k = 0; k < n; ++k) {
-    const double u = pu[k], v = pv[k];
-    const double x = px[k] + (S * u + C * v), y = py[k] + (-C * u + S * v);
-    px[k] = x - L * std::floor((x - x0) / L);
-    py[k] = y - L * std::floor((y - y0) / L);
-    pu[k] = c * u + s * v;
-    pv[k] = -s * u + c * v;
+  const std::size_t n = p.size();
+  double *px = p.x.data(), *py = p.y.data(), *pu = p.u.data(), *pv = p.v.data();
+  if (kick) {
+    if (wrap) rotate_sweep<true, true>(n, px, py, pu, pv, kick->gx, kick->gy, k, wrap);
+    else rotate_sweep<true, false>(n, px, py, pu, pv, kick->gx, kick->gy, k, wrap);
+  } else {
+    if (wrap) rotate_sweep<false, true>(n, px, py, pu, pv, nullptr, nullptr, k, wrap);
+    else rotate_sweep<false, false>(n, px, py, pu, pv, nullptr, nullptr, k, wrap);
   }
 }
 
@@ -147,6 +230,18 @@ void drift_rotate(System& s, double tau) {
   s.positions_changed();  // what after_move does, the wrapping done above
 }
 
+// K(tau_kick) then R(tau) in one sweep per set: the values of kick() followed by
+// drift_rotate(), without the explicit-Coriolis control (kick_set's other branch).
+void kick_rotate(System& s, double tau_kick, double tau) {
+  s.evaluate_gradients();
+  const double a = tau_kick * s.phys.c0, f0 = s.phys.f0;
+  const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
+  const KickIn km{s.gx.data(), s.gy.data(), a}, kt{s.tgx.data(), s.tgy.data(), a};
+  rotate_set(*s.massive, tau, f0, wrap, &km);
+  rotate_set(s.tracers->p, tau, f0, s.controls.wrap_tracers ? wrap : nullptr, &kt);
+  s.positions_changed();
+}
+
 void drift(System& s, double tau) {
   drift_set(*s.massive, tau);
   drift_set(s.tracers->p, tau);
@@ -188,9 +283,14 @@ void kick_implicit_coriolis(System& s, double tau) {
 namespace {
 
 // Strang splitting K(dt/2) R(dt) K(dt/2): symplectic, symmetric, second order (METHOD 3).
+// The first half kick of the massive particles is fused into their rotation (kick_rotate).
 void step_strang(System& s, double dt) {
-  kick(s, 0.5 * dt);
-  drift_rotate(s, dt);
+  if (s.controls.explicit_coriolis) {
+    kick(s, 0.5 * dt);
+    drift_rotate(s, dt);
+  } else {
+    kick_rotate(s, 0.5 * dt, dt);
+  }
   kick(s, 0.5 * dt);
 }
 

@@ -52,6 +52,9 @@ struct System {
 void kick(System& s, double tau);                 // K(tau); explicit Coriolis under the control
 void drift_rotate(System& s, double tau);         // R(tau); a pure drift under explicit_coriolis
 void drift(System& s, double tau);                // X <- X + tau u (Verlet)
+// K(tau_kick) then R(tau) in one sweep: the same values as kick() then drift_rotate(), without
+// the explicit-Coriolis control (the Strang step uses it when that control is off).
+void kick_rotate(System& s, double tau_kick, double tau);
 void kick_implicit_coriolis(System& s, double tau);  // u' = u - tau (c0 grad hbar + f0 J (u + u')/2)
 
 struct IntegratorInfo {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
@@ -19,12 +20,18 @@ namespace {
 
 using v4d = CubicBSpline::v4d;
 
-inline v4d load4(const double* p) {
-  v4d r;
-  std::memcpy(&r, p, sizeof r);
-  return r;
+// Unaligned loads and stores of four doubles through a vector type of doubles (aliasing only
+// doubles: memcpy would let every store alias every pointer and count, and the compiler reload
+// them all inside the kernels).
+typedef double v4du __attribute__((vector_size(32), aligned(8)));
+inline v4d load4(const double* p) { return *reinterpret_cast<const v4du*>(p); }
+inline void store4(double* p, v4d v) { *reinterpret_cast<v4du*>(p) = v; }
+typedef int v4i __attribute__((vector_size(16)));
+typedef long long v4l __attribute__((vector_size(32)));
+inline bool all_lanes(v4l m) {
+  const v4l h = m & __builtin_shufflevector(m, m, 2, 3, 0, 1);
+  return (h[0] & h[1]) != 0;
 }
-inline void store4(double* p, v4d v) { std::memcpy(p, &v, sizeof v); }
 inline double hsum(v4d v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 // The horizontal sums of two vectors in one reduction: (hsum(p), hsum(q)), each summed as
 // (p0 + p1) + (p2 + p3) like hsum.
@@ -32,6 +39,35 @@ inline void hsum2(v4d p, v4d q, double& sp, double& sq) {
   const v4d s = __builtin_shufflevector(p, q, 0, 4, 2, 6) + __builtin_shufflevector(p, q, 1, 5, 3, 7);
   sp = s[0] + s[2];
   sq = s[1] + s[3];
+}
+
+// Two 4-wide stencils in one 8-wide vector (one AVX-512 register; two AVX ones otherwise),
+// the first in lanes 0-3: the spread and gather kernels treat two directions or two points at
+// once this way, lane by lane the same arithmetic as CubicBSpline::weights4.
+typedef double v8d __attribute__((vector_size(64)));
+template <int A>
+inline v8d lane_bcast(v8d v) { return __builtin_shufflevector(v, v, A, A, A, A, 4 + A, 4 + A, 4 + A, 4 + A); }
+inline v8d pair(v4d a, v4d b) { return __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7); }
+inline v4d low(v8d v) { return __builtin_shufflevector(v, v, 0, 1, 2, 3); }
+inline v4d high(v8d v) { return __builtin_shufflevector(v, v, 4, 5, 6, 7); }
+inline v8d pair_load(const double* p, const double* q) { return pair(load4(p), load4(q)); }
+
+// weights4(a) in lanes 0-3 and weights4(b) in lanes 4-7 (w), with the derivatives (dw).
+inline v8d weights8(double a, double b) {
+  constexpr v4d C0 = {1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0};
+  constexpr v4d C1 = {-0.5, 0.0, 0.5, 0.0};
+  constexpr v4d C2 = {0.5, -1.0, 0.5, 0.0};
+  constexpr v4d C3 = {-1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0};
+  const v8d t = {a, a, a, a, b, b, b, b};
+  return pair(C0, C0) + t * (pair(C1, C1) + t * (pair(C2, C2) + t * pair(C3, C3)));
+}
+inline void weights8(double a, double b, v8d& w, v8d& dw) {
+  constexpr v4d C1 = {-0.5, 0.0, 0.5, 0.0};
+  constexpr v4d D1 = {1.0, -2.0, 1.0, 0.0};
+  constexpr v4d D2 = {-0.5, 1.5, -1.5, 0.5};
+  const v8d t = {a, a, a, a, b, b, b, b};
+  w = weights8(a, b);
+  dw = pair(C1, C1) + t * (pair(D1, D1) + t * pair(D2, D2));
 }
 
 inline int fold(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
@@ -73,13 +109,46 @@ int chunk_count(std::size_t points) {
 SplineGrid::SplineGrid(int n, double L, double x0, double y0)
     : n_(n), np_(n + 3), dx_(L / n), inv_dx_(n / L), x0_(x0), y0_(y0) {
   if (n < 4) throw std::invalid_argument("spline grid: at least 4 nodes per side are needed");
+  if (n > 40000) throw std::invalid_argument("spline grid: at most 40000 nodes per side");
+}
+
+bool SplineGrid::cell(double x, double y, int& ix, int& iy, double& tx, double& ty) const {
+  return locate(x, x0_, inv_dx_, n_, ix, tx) && locate(y, y0_, inv_dx_, n_, iy, ty);
 }
 
 bool SplineGrid::stencil(double x, double y, std::size_t& off, double& tx, double& ty) const {
   int ix, iy;
-  if (!locate(x, x0_, inv_dx_, n_, ix, tx) || !locate(y, y0_, inv_dx_, n_, iy, ty)) return false;
+  if (!cell(x, y, ix, iy, tx, ty)) return false;
   off = static_cast<std::size_t>(ix) * np_ + iy;
   return true;
+}
+
+inline unsigned SplineGrid::cells4(const double* x, const double* y, int ix[4], int iy[4], double tx[4],
+                                   double ty[4]) const {
+  const v4d sx = (load4(x) - x0_) * inv_dx_, sy = (load4(y) - y0_) * inv_dx_;
+  const double n = n_;
+  const v4l inside = (sx >= 0) & (sx < n) & (sy >= 0) & (sy < n);
+  if (all_lanes(inside)) {
+    // The common case, as in locate(): truncation is floor for s >= 0.
+    const v4i jx = __builtin_convertvector(sx, v4i), jy = __builtin_convertvector(sy, v4i);
+    store4(tx, sx - __builtin_convertvector(jx, v4d));
+    store4(ty, sy - __builtin_convertvector(jy, v4d));
+    std::memcpy(ix, &jx, sizeof jx);
+    std::memcpy(iy, &jy, sizeof jy);
+    return 0xFu;
+  }
+  unsigned good = 0;
+  for (int p = 0; p < 4; ++p)
+    if (cell(x[p], y[p], ix[p], iy[p], tx[p], ty[p])) good |= 1u << p;
+  return good;
+}
+
+inline unsigned SplineGrid::stencil4(const double* x, const double* y, std::size_t off[4], double tx[4],
+                                     double ty[4]) const {
+  int ix[4], iy[4];
+  const unsigned good = cells4(x, y, ix, iy, tx, ty);
+  for (int p = 0; p < 4; ++p) off[p] = static_cast<std::size_t>(ix[p]) * np_ + iy[p];
+  return good;
 }
 
 void SplineGrid::fill_padded(std::span<const double> src, std::span<double> dst) const {
@@ -90,51 +159,134 @@ void SplineGrid::fill_padded(std::span<const double> src, std::span<double> dst)
   }
 }
 
+namespace {
+
+// The register window of spread_impl (see there): F fields, 4 rows of 8 nodes each.
+template <int F>
+struct SpreadWindow {
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  typedef long long v8l __attribute__((vector_size(64)));
+  double* acc[F];
+  std::size_t sw;
+  std::size_t cur = kNone;  // offset of the window: row ix, column 4 floor(iy / 4)
+  v8d rows[F][4];
+
+  SpreadWindow(double* const a[F], std::size_t row_width) : sw(row_width) {
+    for (int f = 0; f < F; ++f) acc[f] = a[f];
+  }
+  void flush() {
+    if (cur == kNone) return;
+    for (int f = 0; f < F; ++f)
+      for (int r = 0; r < 4; ++r) {
+        double* p = acc[f] + cur + static_cast<std::size_t>(r) * sw;
+        store4(p, low(rows[f][r]));
+        store4(p + 4, high(rows[f][r]));
+      }
+  }
+  // Adds the point of cell (ix, iy) with weights wx, wy and charges q (and qu, qv when F = 3).
+  void add(int ix, int iy, v4d wx, v4d wy, double q, double qu, double qv) {
+    // Lane j of a window holds node 4 floor(iy/4) + j: the 4 weights go to lanes r..r+3.
+    static constexpr v8l kShift[4] = {{0, 1, 2, 3, 4, 4, 4, 4},
+                                      {4, 0, 1, 2, 3, 4, 4, 4},
+                                      {4, 4, 0, 1, 2, 3, 4, 4},
+                                      {4, 4, 4, 0, 1, 2, 3, 4}};
+    const std::size_t w = static_cast<std::size_t>(ix) * sw + static_cast<std::size_t>(iy & ~3);
+    if (w != cur) {
+      flush();
+      cur = w;
+      for (int f = 0; f < F; ++f)
+        for (int r = 0; r < 4; ++r) {
+          const double* p = acc[f] + w + static_cast<std::size_t>(r) * sw;
+          rows[f][r] = pair_load(p, p + 4);
+        }
+    }
+    const v4d zero4 = {0, 0, 0, 0};
+    const v8d wys = __builtin_shuffle(pair(wy, zero4), kShift[iy & 3]);
+    if constexpr (F == 1) {
+      (void)qu;
+      (void)qv;
+      const v4d qwx = q * wx;
+      rows[0][0] += qwx[0] * wys;
+      rows[0][1] += qwx[1] * wys;
+      rows[0][2] += qwx[2] * wys;
+      rows[0][3] += qwx[3] * wys;
+    } else {
+      for (int r = 0; r < 4; ++r) {
+        const v8d ww = wx[r] * wys;
+        rows[0][r] += q * ww;
+        rows[1][r] += qu * ww;
+        rows[2][r] += qv * ww;
+      }
+    }
+  }
+};
+
+}  // namespace
+
 // Eq. 5.1 and its moments: each chunk of points accumulates q_f,k psi_ij(X_k) into its own
 // padded grid; then the chunks are summed in chunk order and the halo is folded.
 // A point at s in [0, n) has floor ix in [0, n-1]; its nodes ix-1..ix+2 are padded rows ix..ix+3.
+//
+// The accumulators have rows of sw = 4 floor((n-1)/4) + 8 doubles, cut into aligned blocks of 4.
+// A point's 4 nodes of a row, columns iy..iy+3, lie in the two blocks starting at 4 floor(iy/4):
+// its row contribution is written into that 8-wide window at lane iy mod 4, zeros elsewhere
+// (adding 0 leaves a node as it was). The windows of consecutive points in the same row of
+// cells and the same block (up to 4 cells in y) stay in registers; when the window moves, its
+// blocks are stored and the new ones loaded, block for block, so every load reads exactly what
+// an earlier store wrote (no partly overlapping, unforwardable stores, which is what a plain
+// read-modify-write of unaligned stencil rows runs into). Each node receives the same
+// contributions in the same order as point-by-point accumulation: the sums are the same.
 template <int F>
 void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> y,
                              std::span<const double> m, const double* u, const double* v,
                              double scale, double* const out[]) {
   const std::size_t N = x.size();
-  const std::size_t ps = padded_size();
+  const std::size_t sw = static_cast<std::size_t>(4 * ((n_ - 1) / 4) + 8);
+  const std::size_t as = static_cast<std::size_t>(np_) * sw;  // one accumulator, (n+3) rows
   const int chunks = chunk_count(N);
-  acc_.resize(static_cast<std::size_t>(F) * chunks * ps);
+  acc_.resize(static_cast<std::size_t>(F) * chunks * as + 8);
+  // 64-byte aligned start, so that the blocks of 4 never straddle a cache line.
+  double* const acc0 = acc_.data() + ((64 - reinterpret_cast<std::uintptr_t>(acc_.data()) % 64) % 64) / sizeof(double);
   bool bad = false;
 #pragma omp parallel for schedule(static, 1) num_threads(chunks) reduction(|| : bad) if (chunks > 1)
   for (int c = 0; c < chunks; ++c) {
     double* acc[F];
     for (int f = 0; f < F; ++f) {
-      acc[f] = acc_.data() + (static_cast<std::size_t>(c) * F + f) * ps;
-      std::fill(acc[f], acc[f] + ps, 0.0);
+      acc[f] = acc0 + (static_cast<std::size_t>(c) * F + f) * as;
+      std::fill(acc[f], acc[f] + as, 0.0);
     }
     const std::size_t k0 = N * c / chunks, k1 = N * (c + 1) / chunks;
-    for (std::size_t k = k0; k < k1; ++k) {
-      std::size_t off;
+    const double* const px = x.data();
+    const double* const py = y.data();
+    const double* const pm = m.data();
+    SpreadWindow<F> win(acc, sw);
+    std::size_t k = k0;
+    for (; k + 4 <= k1; k += 4) {
+      int ix[4], iy[4];
+      double tx[4], ty[4];
+      const unsigned good = cells4(px + k, py + k, ix, iy, tx, ty);
+      for (int p = 0; p < 4; ++p) {
+        if (!(good >> p & 1u)) {
+          bad = true;
+          continue;
+        }
+        const v8d w = weights8(tx[p], ty[p]);
+        const double q = pm[k + p] * scale;
+        win.add(ix[p], iy[p], low(w), high(w), q, F == 3 ? q * u[k + p] : 0.0, F == 3 ? q * v[k + p] : 0.0);
+      }
+    }
+    for (; k < k1; ++k) {
+      int ix, iy;
       double tx, ty;
-      if (!stencil(x[k], y[k], off, tx, ty)) {
+      if (!cell(px[k], py[k], ix, iy, tx, ty)) {
         bad = true;
         continue;
       }
-      const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
-      const double q = m[k] * scale;
-      if constexpr (F == 1) {
-        for (int a = 0; a < 4; ++a) {
-          double* row = acc[0] + off + static_cast<std::size_t>(a) * np_;
-          store4(row, load4(row) + (q * wx[a]) * wy);
-        }
-      } else {
-        const double qu = q * u[k], qv = q * v[k];
-        for (int a = 0; a < 4; ++a) {
-          const std::size_t r = off + static_cast<std::size_t>(a) * np_;
-          const v4d w = wx[a] * wy;
-          store4(acc[0] + r, load4(acc[0] + r) + q * w);
-          store4(acc[1] + r, load4(acc[1] + r) + qu * w);
-          store4(acc[2] + r, load4(acc[2] + r) + qv * w);
-        }
-      }
+      const double q = pm[k] * scale;
+      win.add(ix, iy, CubicBSpline::weights4(tx), CubicBSpline::weights4(ty), q,
+              F == 3 ? q * u[k] : 0.0, F == 3 ? q * v[k] : 0.0);
     }
+    win.flush();
   }
   if (bad) throw_non_finite();
   for (int f = 0; f < F; ++f) {
@@ -142,10 +294,10 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
     std::fill(o, o + static_cast<std::size_t>(n_) * n_, 0.0);
     for (int P = 0; P < np_; ++P) {
       double* row = o + static_cast<std::size_t>(fold(P - 1, n_)) * n_;
-      const std::size_t in = static_cast<std::size_t>(P) * np_;
+      const std::size_t in = static_cast<std::size_t>(P) * sw;
       for (int Q = 0; Q < np_; ++Q) {
-        double s = acc_[static_cast<std::size_t>(f) * ps + in + Q];
-        for (int c = 1; c < chunks; ++c) s += acc_[(static_cast<std::size_t>(c) * F + f) * ps + in + Q];
+        double s = acc0[static_cast<std::size_t>(f) * as + in + Q];
+        for (int c = 1; c < chunks; ++c) s += acc0[(static_cast<std::size_t>(c) * F + f) * as + in + Q];
         row[fold(Q - 1, n_)] += s;
       }
     }
@@ -192,14 +344,97 @@ void SplineGrid::interpolate(const double* gp, std::span<const double> x,
 }
 
 // grad hbar(X_k) = dx^-1 sum_ab g[ix+a][iy+b] (B'(.)_a B(.)_b, B(.)_a B'(.)_b).
+// Per point: the rows combined with the x weights, ax = sum_a B'_a row_a, ay = sum_a B_a row_a,
+// then the products px = ax * B(.)_b and py = ay * B'(.)_b, whose horizontal sums are gx, gy.
+// The sums are done for four points at once (transpose4_sums), in the same order as hsum.
+namespace {
+
+struct GradTerms {
+  v4d px, py;
+};
+
+// The four sums (v0 + v1) + (v2 + v3) of v[0..3] as one vector, each summed like hsum.
+inline v4d transpose4_sums(const v4d v[4]) {
+  const v4d a = __builtin_shufflevector(v[0], v[1], 0, 4, 2, 6) + __builtin_shufflevector(v[0], v[1], 1, 5, 3, 7);
+  const v4d b = __builtin_shufflevector(v[2], v[3], 0, 4, 2, 6) + __builtin_shufflevector(v[2], v[3], 1, 5, 3, 7);
+  return __builtin_shufflevector(a, b, 0, 1, 4, 5) + __builtin_shufflevector(a, b, 2, 3, 6, 7);
+}
+
+// Two points' stencils side by side (point p in lanes 0-3, q in lanes 4-7): every lane does
+// the arithmetic of the 4-wide code (grad_terms), the same operations in the same order.
+inline void grad_terms2(const double* bp, const double* bq, std::size_t np, double txp, double typ,
+                        double txq, double tyq, v8d& px, v8d& py) {
+  v8d wx, dwx, wy, dwy;
+  weights8(txp, txq, wx, dwx);
+  weights8(typ, tyq, wy, dwy);
+  const v8d r0 = pair_load(bp, bq), r1 = pair_load(bp + np, bq + np);
+  const v8d r2 = pair_load(bp + 2 * np, bq + 2 * np), r3 = pair_load(bp + 3 * np, bq + 3 * np);
+  const v8d ax = lane_bcast<0>(dwx) * r0 + lane_bcast<1>(dwx) * r1 + lane_bcast<2>(dwx) * r2 + lane_bcast<3>(dwx) * r3;
+  const v8d ay = lane_bcast<0>(wx) * r0 + lane_bcast<1>(wx) * r1 + lane_bcast<2>(wx) * r2 + lane_bcast<3>(wx) * r3;
+  px = ax * wy;
+  py = ay * dwy;
+}
+
+// (gx0..3, gy0..3): the sums (v0 + v1) + (v2 + v3) of the four points' px and py, as hsum.
+inline v8d pair_sums(v8d px01, v8d px23, v8d py01, v8d py23) {
+  const v8d ex = __builtin_shufflevector(px01, px23, 0, 2, 4, 6, 8, 10, 12, 14) +
+                 __builtin_shufflevector(px01, px23, 1, 3, 5, 7, 9, 11, 13, 15);
+  const v8d ey = __builtin_shufflevector(py01, py23, 0, 2, 4, 6, 8, 10, 12, 14) +
+                 __builtin_shufflevector(py01, py23, 1, 3, 5, 7, 9, 11, 13, 15);
+  return __builtin_shufflevector(ex, ey, 0, 2, 4, 6, 8, 10, 12, 14) +
+         __builtin_shufflevector(ex, ey, 1, 3, 5, 7, 9, 11, 13, 15);
+}
+
+inline GradTerms grad_terms(const double* base, std::size_t np, double tx, double ty) {
+  v4d wx, dwx, wy, dwy;
+  CubicBSpline::weights4(tx, wx, dwx);
+  CubicBSpline::weights4(ty, wy, dwy);
+  const v4d r0 = load4(base), r1 = load4(base + np), r2 = load4(base + 2 * np), r3 = load4(base + 3 * np);
+  const v4d ax = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
+  const v4d ay = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
+  return {ax * wy, ay * dwy};
+}
+
+}  // namespace
+
 void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span<const double> y,
                           std::span<double> gx, std::span<double> gy) const {
-  const auto N = static_cast<std::ptrdiff_t>(x.size());
+  const std::size_t N = x.size();
+  const auto blocks = static_cast<std::ptrdiff_t>(N / 4);
   const std::size_t np = static_cast<std::size_t>(np_);
   const double inv_dx = inv_dx_;
+  const v4d nan4 = {NAN, NAN, NAN, NAN};
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad) if (x.size() >= kParallelMinPoints)
-  for (std::ptrdiff_t k = 0; k < N; ++k) {
+#pragma omp parallel for schedule(static) reduction(|| : bad) if (N >= kParallelMinPoints)
+  for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
+    const std::size_t k0 = static_cast<std::size_t>(blk) * 4;
+    std::size_t off[4];
+    double tx[4], ty[4];
+    const unsigned good = stencil4(x.data() + k0, y.data() + k0, off, tx, ty);
+    if (good == 0xFu) {
+      v8d px01, py01, px23, py23;
+      grad_terms2(gp + off[0], gp + off[1], np, tx[0], ty[0], tx[1], ty[1], px01, py01);
+      grad_terms2(gp + off[2], gp + off[3], np, tx[2], ty[2], tx[3], ty[3], px23, py23);
+      const v8d g = pair_sums(px01, px23, py01, py23) * inv_dx;
+      store4(gx.data() + k0, __builtin_shufflevector(g, g, 0, 1, 2, 3));
+      store4(gy.data() + k0, __builtin_shufflevector(g, g, 4, 5, 6, 7));
+      continue;
+    }
+    v4d px[4], py[4];
+    for (int p = 0; p < 4; ++p) {
+      if (!(good >> p & 1u)) {
+        bad = true;
+        px[p] = py[p] = nan4;
+        continue;
+      }
+      const GradTerms t = grad_terms(gp + off[p], np, tx[p], ty[p]);
+      px[p] = t.px;
+      py[p] = t.py;
+    }
+    store4(gx.data() + k0, transpose4_sums(px) * inv_dx);
+    store4(gy.data() + k0, transpose4_sums(py) * inv_dx);
+  }
+  for (std::size_t k = static_cast<std::size_t>(blocks) * 4; k < N; ++k) {
     std::size_t off;
     double tx, ty;
     if (!stencil(x[k], y[k], off, tx, ty)) {
@@ -207,15 +442,9 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
       gx[k] = gy[k] = NAN;
       continue;
     }
-    v4d wx, dwx, wy, dwy;
-    CubicBSpline::weights4(tx, wx, dwx);
-    CubicBSpline::weights4(ty, wy, dwy);
-    const double* base = gp + off;
-    const v4d r0 = load4(base), r1 = load4(base + np), r2 = load4(base + 2 * np), r3 = load4(base + 3 * np);
-    const v4d ax = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
-    const v4d ay = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
+    const GradTerms t = grad_terms(gp + off, np, tx, ty);
     double sx, sy;
-    hsum2(ax * wy, ay * dwy, sx, sy);
+    hsum2(t.px, t.py, sx, sy);
     gx[k] = sx * inv_dx;
     gy[k] = sy * inv_dx;
   }

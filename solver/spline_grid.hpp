@@ -58,6 +58,16 @@ class SplineGrid {
   // The stencil of the point (x, y): offset of its first node on the padded grid and the
   // offsets t in [0, 1) of each direction; false when a coordinate is not finite.
   bool stencil(double x, double y, std::size_t& off, double& tx, double& ty) const;
+  // The same as node indices: the point's cell (ix, iy) in [0, n)^2 and the offsets.
+  bool cell(double x, double y, int& ix, int& iy, double& tx, double& ty) const;
+  // cell() for the four points x[0..3], y[0..3] (bit p of the result: point p is finite).
+  unsigned cells4(const double* x, const double* y, int ix[4], int iy[4], double tx[4],
+                  double ty[4]) const;
+  // The stencils of the four points x[0..3], y[0..3] at once (SIMD when all four lie inside
+  // the box, stencil() per point otherwise), with the same values stencil() gives. Bit p of
+  // the result is set when point p is finite; off[p], tx[p], ty[p] are valid only then.
+  unsigned stencil4(const double* x, const double* y, std::size_t off[4], double tx[4],
+                    double ty[4]) const;
 
   template <int F>
   void spread_impl(std::span<const double> x, std::span<const double> y, std::span<const double> m,

@@ -246,3 +246,61 @@ TEST(Conservation, SphLinearMomentumWithoutRotation) {
     }
   }
 }
+
+// kick_rotate (the Strang step's fused first half kick and rotation, issue 5) gives the values
+// of kick() then drift_rotate(), bitwise, for particles and tracers, with counts that leave a
+// remainder after the SIMD blocks of four (15^2 = 225 particles, 63 tracers).
+TEST(Integrators, KickRotateIsKickThenRotate) {
+  RunConfig c = small_two_vortex(15, 16);
+  c.rings[0].M = 63;
+  c.rings[0].sample_M = {63};
+  Sim a(c), b(c);
+  for (int step = 0; step < 5; ++step) {
+    kick(*a.sys, 0.005);
+    drift_rotate(*a.sys, 0.01);
+    kick_rotate(*b.sys, 0.005, 0.01);
+    kick(*a.sys, 0.005);
+    kick(*b.sys, 0.005);
+  }
+  for (auto [pa, pb] : {std::pair{&a.p, &b.p}, std::pair{&a.tr.p, &b.tr.p}})
+    for (std::size_t k = 0; k < pa->size(); ++k) {
+      ASSERT_EQ(pa->x[k], pb->x[k]) << k;
+      ASSERT_EQ(pa->y[k], pb->y[k]) << k;
+      ASSERT_EQ(pa->u[k], pb->u[k]) << k;
+      ASSERT_EQ(pa->v[k], pb->v[k]) << k;
+    }
+}
+
+// The rotation's division-free wrap (one box at most) and its fallback for particles that cross
+// several boxes in one step: every massive particle ends in [x0, x0 + L), at the position
+// Physics::wrap gives, for displacements of -2.6 ... 7.3 boxes (some in the SIMD remainder).
+TEST(Integrators, RotationWrapsEveryParticleIntoTheBox) {
+  RunConfig c = small_two_vortex(15, 16);
+  c.physics.f0 = 0.0;  // a pure drift: the unwrapped target is X + dt u
+  c.initial.kind = InitialKind::rest;
+  Sim s(c);
+  const Physics& ph = s.sys->phys;
+  const double dt = 0.01;
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    s.p.u[k] = std::sin(0.1 * static_cast<double>(k));
+    s.p.v[k] = std::cos(0.3 * static_cast<double>(k));
+  }
+  const std::array<double, 7> boxes = {0.4, -0.3, 1.5, -1.2, -2.6, 7.3, 0.999};
+  const std::array<std::size_t, 7> who = {0, 5, 17, 100, 223, 224, 222};
+  for (std::size_t i = 0; i < who.size(); ++i) {
+    s.p.u[who[i]] = boxes[i] * ph.L / dt;
+    s.p.v[who[i]] = -0.5 * boxes[i] * ph.L / dt;
+  }
+  const Particles before = s.p;
+  drift_rotate(*s.sys, dt);
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    EXPECT_GE(s.p.x[k], ph.x0) << k;
+    EXPECT_LT(s.p.x[k], ph.x0 + ph.L) << k;
+    EXPECT_GE(s.p.y[k], ph.y0) << k;
+    EXPECT_LT(s.p.y[k], ph.y0 + ph.L) << k;
+    // Same point modulo L as the unwrapped drift (round-off of the folds aside).
+    const double ex = ph.wrap_x(before.x[k] + dt * before.u[k]), ey = ph.wrap_y(before.y[k] + dt * before.v[k]);
+    EXPECT_NEAR(std::remainder(s.p.x[k] - ex, ph.L), 0.0, 1e-12 * ph.L) << k;
+    EXPECT_NEAR(std::remainder(s.p.y[k] - ey, ph.L), 0.0, 1e-12 * ph.L) << k;
+  }
+}
