@@ -216,8 +216,19 @@ void after_move(System& s) {
 }  // namespace
 
 void kick(System& s, double tau) {
-  s.evaluate_gradients();
   const bool ec = s.controls.explicit_coriolis;
+  if (!s.gradients_current && !ec) {
+    // The gradients are computed here anyway: the kick rides along in the same sweep
+    // (Model::gradient_kick; the values of evaluate_gradients() then kick_set()).
+    s.ensure_field();
+    const double a = tau * s.phys.c0;
+    s.model->gradient_kick(s.massive->x, s.massive->y, s.gx, s.gy, s.massive->u, s.massive->v, a);
+    Particles& t = s.tracers->p;
+    if (t.size() > 0) s.model->gradient_kick(t.x, t.y, s.tgx, s.tgy, t.u, t.v, a);
+    s.gradients_current = true;
+    return;
+  }
+  s.evaluate_gradients();
   kick_set(*s.massive, s.gx, s.gy, tau, s.phys.c0, s.phys.f0, ec);
   kick_set(s.tracers->p, s.tgx, s.tgy, tau, s.phys.c0, s.phys.f0, ec);
 }

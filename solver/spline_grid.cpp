@@ -162,10 +162,29 @@ void SplineGrid::fill_padded(std::span<const double> src, std::span<double> dst)
 namespace {
 
 // The register window of spread_impl (see there): F fields, 4 rows of 8 nodes each.
+// kCy[r][c]: coefficient c of CubicBSpline::weights4 (C0..C3 there) in lanes r..r+3 of an
+// 8-wide window, zero in the other lanes.
+constexpr v8d kCy[4][4] = {
+    {{1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0, 0, 0, 0, 0},
+     {-0.5, 0.0, 0.5, 0.0, 0, 0, 0, 0},
+     {0.5, -1.0, 0.5, 0.0, 0, 0, 0, 0},
+     {-1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0, 0, 0, 0}},
+    {{0, 1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0, 0, 0, 0},
+     {0, -0.5, 0.0, 0.5, 0.0, 0, 0, 0},
+     {0, 0.5, -1.0, 0.5, 0.0, 0, 0, 0},
+     {0, -1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0, 0, 0}},
+    {{0, 0, 1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0, 0, 0},
+     {0, 0, -0.5, 0.0, 0.5, 0.0, 0, 0},
+     {0, 0, 0.5, -1.0, 0.5, 0.0, 0, 0},
+     {0, 0, -1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0, 0}},
+    {{0, 0, 0, 1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0, 0},
+     {0, 0, 0, -0.5, 0.0, 0.5, 0.0, 0},
+     {0, 0, 0, 0.5, -1.0, 0.5, 0.0, 0},
+     {0, 0, 0, -1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0}}};
+
 template <int F>
 struct SpreadWindow {
   static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
-  typedef long long v8l __attribute__((vector_size(64)));
   double* acc[F];
   std::size_t sw;
   std::size_t cur = kNone;  // offset of the window: row ix, column 4 floor(iy / 4)
@@ -183,13 +202,14 @@ struct SpreadWindow {
         store4(p + 4, high(rows[f][r]));
       }
   }
-  // Adds the point of cell (ix, iy) with weights wx, wy and charges q (and qu, qv when F = 3).
-  void add(int ix, int iy, v4d wx, v4d wy, double q, double qu, double qv) {
-    // Lane j of a window holds node 4 floor(iy/4) + j: the 4 weights go to lanes r..r+3.
-    static constexpr v8l kShift[4] = {{0, 1, 2, 3, 4, 4, 4, 4},
-                                      {4, 0, 1, 2, 3, 4, 4, 4},
-                                      {4, 4, 0, 1, 2, 3, 4, 4},
-                                      {4, 4, 4, 0, 1, 2, 3, 4}};
+  // Adds the point of cell (ix, iy) with offsets tx, ty and charges q (and qu, qv when F = 3).
+  void add(int ix, int iy, double tx, double ty, double q, double qu, double qv) {
+    // Lane j of a window holds node 4 floor(iy/4) + j: the y weights go to lanes r..r+3,
+    // r = iy mod 4, as the polynomial of CubicBSpline::weights4 with its coefficients moved
+    // to those lanes (zero elsewhere): lane for lane the same arithmetic, and 0 outside.
+    const int r = iy & 3;
+    const v8d wys = kCy[r][0] + ty * (kCy[r][1] + ty * (kCy[r][2] + ty * kCy[r][3]));
+    const v4d wx = CubicBSpline::weights4(tx);
     const std::size_t w = static_cast<std::size_t>(ix) * sw + static_cast<std::size_t>(iy & ~3);
     if (w != cur) {
       flush();
@@ -200,8 +220,6 @@ struct SpreadWindow {
           rows[f][r] = pair_load(p, p + 4);
         }
     }
-    const v4d zero4 = {0, 0, 0, 0};
-    const v8d wys = __builtin_shuffle(pair(wy, zero4), kShift[iy & 3]);
     if constexpr (F == 1) {
       (void)qu;
       (void)qv;
@@ -270,9 +288,8 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
           bad = true;
           continue;
         }
-        const v8d w = weights8(tx[p], ty[p]);
         const double q = pm[k + p] * scale;
-        win.add(ix[p], iy[p], low(w), high(w), q, F == 3 ? q * u[k + p] : 0.0, F == 3 ? q * v[k + p] : 0.0);
+        win.add(ix[p], iy[p], tx[p], ty[p], q, F == 3 ? q * u[k + p] : 0.0, F == 3 ? q * v[k + p] : 0.0);
       }
     }
     for (; k < k1; ++k) {
@@ -283,8 +300,7 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
         continue;
       }
       const double q = pm[k] * scale;
-      win.add(ix, iy, CubicBSpline::weights4(tx), CubicBSpline::weights4(ty), q,
-              F == 3 ? q * u[k] : 0.0, F == 3 ? q * v[k] : 0.0);
+      win.add(ix, iy, tx, ty, q, F == 3 ? q * u[k] : 0.0, F == 3 ? q * v[k] : 0.0);
     }
     win.flush();
   }
@@ -398,7 +414,10 @@ inline GradTerms grad_terms(const double* base, std::size_t np, double tx, doubl
 }  // namespace
 
 void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span<const double> y,
-                          std::span<double> gx, std::span<double> gy) const {
+                          std::span<double> gx, std::span<double> gy, GridKick kick) const {
+  double* const ku = kick.u;
+  double* const kv = kick.v;
+  const double ka = kick.a;
   const std::size_t N = x.size();
   const auto blocks = static_cast<std::ptrdiff_t>(N / 4);
   const std::size_t np = static_cast<std::size_t>(np_);
@@ -416,8 +435,12 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
       grad_terms2(gp + off[0], gp + off[1], np, tx[0], ty[0], tx[1], ty[1], px01, py01);
       grad_terms2(gp + off[2], gp + off[3], np, tx[2], ty[2], tx[3], ty[3], px23, py23);
       const v8d g = pair_sums(px01, px23, py01, py23) * inv_dx;
-      store4(gx.data() + k0, __builtin_shufflevector(g, g, 0, 1, 2, 3));
-      store4(gy.data() + k0, __builtin_shufflevector(g, g, 4, 5, 6, 7));
+      store4(gx.data() + k0, low(g));
+      store4(gy.data() + k0, high(g));
+      if (ku) {
+        store4(ku + k0, load4(ku + k0) - ka * low(g));
+        store4(kv + k0, load4(kv + k0) - ka * high(g));
+      }
       continue;
     }
     v4d px[4], py[4];
@@ -431,8 +454,13 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
       px[p] = t.px;
       py[p] = t.py;
     }
-    store4(gx.data() + k0, transpose4_sums(px) * inv_dx);
-    store4(gy.data() + k0, transpose4_sums(py) * inv_dx);
+    const v4d sx = transpose4_sums(px) * inv_dx, sy = transpose4_sums(py) * inv_dx;
+    store4(gx.data() + k0, sx);
+    store4(gy.data() + k0, sy);
+    if (ku) {
+      store4(ku + k0, load4(ku + k0) - ka * sx);
+      store4(kv + k0, load4(kv + k0) - ka * sy);
+    }
   }
   for (std::size_t k = static_cast<std::size_t>(blocks) * 4; k < N; ++k) {
     std::size_t off;
@@ -447,6 +475,10 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
     hsum2(t.px, t.py, sx, sy);
     gx[k] = sx * inv_dx;
     gy[k] = sy * inv_dx;
+    if (ku) {
+      ku[k] -= ka * gx[k];
+      kv[k] -= ka * gy[k];
+    }
   }
   if (bad) throw_non_finite();
 }

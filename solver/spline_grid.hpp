@@ -24,6 +24,13 @@
 
 namespace kelvin {
 
+// The optional kick riding along a gradient sweep: u[k] -= a gx[k], v[k] -= a gy[k].
+struct GridKick {
+  double* u = nullptr;
+  double* v = nullptr;
+  double a = 0.0;
+};
+
 class SplineGrid {
  public:
   SplineGrid(int n, double L, double x0, double y0);
@@ -47,9 +54,10 @@ class SplineGrid {
   // Interpolation of a padded field gp: out[k] = sum_ij g_ij psi_ij(X_k).
   void interpolate(const double* gp, std::span<const double> x, std::span<const double> y,
                    std::span<double> out) const;
-  // Analytic gradient of the interpolant: (gx, gy)[k] = sum_ij g_ij grad psi_ij(X_k).
+  // Analytic gradient of the interpolant: (gx, gy)[k] = sum_ij g_ij grad psi_ij(X_k). With a
+  // Kick, also u[k] -= a gx[k], v[k] -= a gy[k] in the same sweep.
   void gradient(const double* gp, std::span<const double> x, std::span<const double> y,
-                std::span<double> gx, std::span<double> gy) const;
+                std::span<double> gx, std::span<double> gy, GridKick kick = {}) const;
   // Two padded fields interpolated at once (the grid-gradient negative control of HPM).
   void interpolate2(const double* ap, const double* bp, std::span<const double> x,
                     std::span<const double> y, std::span<double> a, std::span<double> b) const;
