@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 OUT   ?= out
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test gate sanitize fuzz reference study bench clean
+.PHONY: all deps configure build test gate sanitize fuzz reference study bench bench-pysph clean
 
 # The studies of reports/ (issue 3): `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
@@ -90,6 +90,11 @@ bench: build
 	$(BUILD)/bench/bench_summary reports/bench/.README.md.tmp "$$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)" \
 	  reports/bench/bench_hpm.json reports/bench/bench_sph.json
 	mv reports/bench/.README.md.tmp reports/bench/README.md
+
+# Optional, not part of CI: kelvin's fixed-kernel SPH step against PySPH on the same case
+# (needs Debian's python3-pysph: apt-get install -y python3-pysph). Writes reports/bench/pysph.md.
+bench-pysph: build
+	/usr/bin/python3 bench/pysph_compare.py --kelvin-bench $(BUILD)/bench/bench_sph --out reports/bench/pysph.md
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)

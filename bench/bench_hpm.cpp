@@ -88,6 +88,24 @@ void BM_HpmSpread(benchmark::State& st) {
   set_counters(st, static_cast<double>(s.p.size()));
 }
 
+// Spreading after the flow has run for a number of steps (args: side, grid, steps, threads;
+// 3000 steps are the reference case to T = 15 revolutions):
+// the particles leave their cell-ordered lattice, consecutive particles share the spread's
+// register window less often, and this measures what that costs (the case for sorting).
+void BM_HpmSpreadAfterSteps(benchmark::State& st) {
+  Threads threads(st, 3);
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  System sys(s.cfg.physics, *s.model, s.p, s.tr);
+  const auto& it = find_integrator("strang");
+  for (long i = 0; i < st.range(2); ++i) it.step(sys, 0.01);
+  auto& m = dynamic_cast<HpmModel&>(*s.model);
+  for (auto _ : st) {
+    m.spread(s.p);
+    benchmark::DoNotOptimize(m.grid_depth().data());
+  }
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
 void BM_HpmSmooth(benchmark::State& st) {
   Threads threads(st, 2);
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
@@ -171,6 +189,7 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMicrosecond)->UseRealTime();
 }
 BENCHMARK(BM_HpmSpread)->Apply(sizes);
+BENCHMARK(BM_HpmSpreadAfterSteps)->Args({128, 32, 0, 1})->Args({128, 32, 3000, 1})->Args({128, 32, 6000, 1})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_HpmSmooth)->Apply(sizes);
 BENCHMARK(BM_HpmGather)->Apply(sizes);
 BENCHMARK(BM_HpmStrangStep)->Apply(sizes);

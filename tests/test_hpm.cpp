@@ -143,3 +143,32 @@ TEST(Hpm, GridGradientControlIsNotTheGradient) {
   EXPECT_GT(std::sqrt(diff / norm), 1e-3);
   EXPECT_LT(std::sqrt(diff / norm), 0.5);  // but still an approximation of it
 }
+
+// The fused gradient-and-kick sweep (issue 5) gives the values of gradient() followed by the
+// kick loop (Model's default), bitwise, for 4k + 1 points (a remainder after the blocks of four).
+TEST(Hpm, GradientKickIsGradientThenKick) {
+  Physics ph;
+  HpmOptions opt;
+  opt.grid = 16;
+  HpmModel model(ph, opt);
+  const Particles p = jittered(ph, 33, 7);
+  model.update(p);
+  const std::size_t n = p.size();
+  ASSERT_EQ(n % 4, 1u);
+  std::vector<double> gx1(n), gy1(n), gx2(n), gy2(n);
+  std::vector<double> u1(p.u.begin(), p.u.end()), v1(p.v.begin(), p.v.end());
+  for (std::size_t k = 0; k < n; ++k) {
+    u1[k] = std::sin(0.37 * static_cast<double>(k));
+    v1[k] = std::cos(0.11 * static_cast<double>(k));
+  }
+  std::vector<double> u2 = u1, v2 = v1;
+  const double a = 0.0123;
+  model.gradient_kick(p.x, p.y, gx1, gy1, u1, v1, a);
+  model.Model::gradient_kick(p.x, p.y, gx2, gy2, u2, v2, a);
+  for (std::size_t k = 0; k < n; ++k) {
+    ASSERT_EQ(gx1[k], gx2[k]) << k;
+    ASSERT_EQ(gy1[k], gy2[k]) << k;
+    ASSERT_EQ(u1[k], u2[k]) << k;
+    ASSERT_EQ(v1[k], v2[k]) << k;
+  }
+}
