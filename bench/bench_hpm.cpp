@@ -88,16 +88,20 @@ void BM_HpmSpread(benchmark::State& st) {
   set_counters(st, static_cast<double>(s.p.size()));
 }
 
-// Spreading after the flow has run for a number of steps (args: side, grid, steps, threads;
-// 3000 steps are the reference case to T = 15 revolutions):
+// Spreading after the flow has run for a number of steps (args: side, grid, steps, sort_every,
+// threads; 3000 steps are the reference case to T = 15 revolutions; sort_every 0: never sorted):
 // the particles leave their cell-ordered lattice, consecutive particles share the spread's
 // register window less often, and this measures what that costs (the case for sorting).
 void BM_HpmSpreadAfterSteps(benchmark::State& st) {
-  Threads threads(st, 3);
+  Threads threads(st, 4);
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   System sys(s.cfg.physics, *s.model, s.p, s.tr);
+  sys.sort_every = st.range(3);
   const auto& it = find_integrator("strang");
-  for (long i = 0; i < st.range(2); ++i) it.step(sys, 0.01);
+  for (long i = 1; i <= st.range(2); ++i) {
+    sys.before_step(i);
+    it.step(sys, 0.01);
+  }
   auto& m = dynamic_cast<HpmModel&>(*s.model);
   for (auto _ : st) {
     m.spread(s.p);
@@ -130,14 +134,21 @@ void BM_HpmGather(benchmark::State& st) {
   set_counters(st, static_cast<double>(s.p.size()));
 }
 
-// A whole Strang step (spread + smooth + gather + kicks + drift-rotate), no tracers.
+// A whole Strang step (spread + smooth + gather + kicks + drift-rotate), no tracers, with the
+// particles sorted by cell every hpm.sort_every steps as in a run.
 void BM_HpmStrangStep(benchmark::State& st) {
   Threads threads(st, 2);
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   System sys(s.cfg.physics, *s.model, s.p, s.tr);
+  sys.sort_every = s.cfg.hpm.sort_every;  // as kelvin run does: a sort every 50 steps, amortised
   const auto& it = find_integrator("strang");
+  long step = 0;
+  sys.before_step(++step);
   it.step(sys, 0.01);
-  for (auto _ : st) it.step(sys, 0.01);
+  for (auto _ : st) {
+    sys.before_step(++step);
+    it.step(sys, 0.01);
+  }
   set_counters(st, static_cast<double>(s.p.size()));
 }
 
@@ -148,9 +159,15 @@ void BM_HpmStrangStepWithTracers(benchmark::State& st) {
   const auto M = static_cast<std::size_t>(st.range(2));
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)), M);
   System sys(s.cfg.physics, *s.model, s.p, s.tr);
+  sys.sort_every = s.cfg.hpm.sort_every;
   const auto& it = find_integrator("strang");
+  long step = 0;
+  sys.before_step(++step);
   it.step(sys, 0.01);
-  for (auto _ : st) it.step(sys, 0.01);
+  for (auto _ : st) {
+    sys.before_step(++step);
+    it.step(sys, 0.01);
+  }
   set_counters(st, static_cast<double>(s.p.size() + s.tr.size()));
 }
 
@@ -189,7 +206,7 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMicrosecond)->UseRealTime();
 }
 BENCHMARK(BM_HpmSpread)->Apply(sizes);
-BENCHMARK(BM_HpmSpreadAfterSteps)->Args({128, 32, 0, 1})->Args({128, 32, 3000, 1})->Args({128, 32, 6000, 1})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_HpmSpreadAfterSteps)->Args({128, 32, 0, 0, 1})->Args({128, 32, 3000, 0, 1})->Args({128, 32, 3000, 50, 1})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_HpmSmooth)->Apply(sizes);
 BENCHMARK(BM_HpmGather)->Apply(sizes);
 BENCHMARK(BM_HpmStrangStep)->Apply(sizes);

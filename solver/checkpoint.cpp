@@ -136,7 +136,7 @@ class Reader {
 };
 
 template <class A> void fields(A& a, Particles& p) {
-  a(p.x); a(p.y); a(p.u); a(p.v); a(p.m);
+  a(p.x); a(p.y); a(p.u); a(p.v); a(p.m); a(p.id);
 }
 template <class A> void fields(A& a, Ring& r) {
   a(r.offset); a(r.M); a(r.sample_M);

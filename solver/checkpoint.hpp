@@ -11,7 +11,7 @@
 //   u64       payload length in bytes
 //   u64       FNV-1a 64 of the payload (corruption and truncation are detected before decoding)
 //   payload   identity: config hash, canonical config JSON, binary hash, commit, threads;
-//             then the state: step, particles (x, y, u, v, m), tracers (x, y, u, v), H(0), mass,
+//             then the state: step, particles (x, y, u, v, m, id: their order), tracers (x, y, u, v), H(0), mass,
 //             C_M(0), q_k(0) of the PV and snapshot grids, and every row recorded so far
 //             (diagnostics, circulation, loops, PV samples, snapshots).
 // Integers are u64/i64, doubles their raw IEEE-754 bits (no decimal round trip), strings and
@@ -27,7 +27,7 @@
 
 namespace kelvin {
 
-inline constexpr std::uint32_t checkpoint_format_version = 1;
+inline constexpr std::uint32_t checkpoint_format_version = 2;  // 2: particle order (id)
 inline constexpr const char* checkpoint_file_name = "checkpoint.bin";
 
 // A checkpoint that cannot be used: missing, unreadable, truncated, corrupt, another format

@@ -19,6 +19,7 @@ enum class RingShape { circle, polyline };
 struct HpmOptions {
   int grid = 32;           // n x n grid nodes, dx = L / n
   double alpha_dx = 2.0;   // smoothing length alpha of S = (1 - alpha^2 Lap)^-1, in units of dx
+  int sort_every = 50;     // steps between sorts of the massive particles by grid cell; 0: never
 };
 
 struct SphOptions {

@@ -344,6 +344,11 @@ const std::vector<Key>& schema() {
        "Smoothing length alpha of S = (1 - alpha^2 Laplacian)^-1; 0 means no smoothing.",
        [](RunConfig& c, const Value& v) { c.hpm.alpha_dx = v.real; },
        [](const RunConfig& c) -> nlohmann::json { return c.hpm.alpha_dx; }},
+      {"hpm", "sort_every", Type::integer, "50", "steps", in(0, 1000000), {},
+       "Steps between sorts of the massive particles by grid cell (the spread's locality; results "
+       "change at round-off level only); 0 keeps the lattice order. Snapshots list particles in lattice order.",
+       [](RunConfig& c, const Value& v) { c.hpm.sort_every = static_cast<int>(v.integer); },
+       [](const RunConfig& c) -> nlohmann::json { return c.hpm.sort_every; }},
 
       {"sph", "kernel", Type::choice, "\"wendland_c2\"", "-", any(), {"wendland_c2", "cubic_spline", "gaussian"},
        "Radial SPH kernel; support 2 hs (Wendland C2, cubic spline) or truncated at 3 hs (Gaussian).",

@@ -18,8 +18,34 @@ System::System(const Physics& ph, Model& mdl, Particles& p, Tracers& t, const Co
   tgy.resize(t.size());
 }
 
+void System::sort_for_locality() {
+  Particles& p = *massive;
+  if (!model->locality_order(p, order)) return;
+  const std::size_t n = p.size();
+  if (order.size() != n) throw std::logic_error("locality order of the wrong size");
+  if (p.id.empty()) {
+    p.id.resize(n);
+    for (std::size_t k = 0; k < n; ++k) p.id[k] = k;
+  }
+  permute_scratch.resize(n);
+  for (std::vector<double>* a : {&p.x, &p.y, &p.u, &p.v, &p.m}) {
+    for (std::size_t k = 0; k < n; ++k) permute_scratch[k] = (*a)[order[k]];
+    a->swap(permute_scratch);
+  }
+  std::vector<std::uint64_t> ids(n);
+  for (std::size_t k = 0; k < n; ++k) ids[k] = p.id[order[k]];
+  p.id.swap(ids);
+  stage_p = Particles{};  // RK4 copies the masses into its stage state once: copy them again
+  positions_changed();
+  ++sorts;
+}
+
 void System::ensure_field() {
   if (field_current) return;
+  if (sort_due) {
+    sort_due = false;
+    sort_for_locality();
+  }
   model->update(*massive);
   field_current = true;
   ++field_updates;

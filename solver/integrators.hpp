@@ -10,6 +10,7 @@
 // particles only). Each conserves the circulation of the absolute velocity u + (f0/2) J X
 // around every closed material loop, so compositions of them do too.
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -33,6 +34,20 @@ struct System {
   bool field_current = false;
   bool gradients_current = false;  // gx.. hold grad hbar at the current positions
   long field_updates = 0;  // counts model->update calls (cost accounting, tests)
+  // Sorting for locality (issue 5): every sort_every steps (0: never) before_step() marks a sort
+  // due, and the next field rebuild of the step (when the positions have moved, so no cached
+  // field or gradient refers to the old order) first reorders the massive particles by
+  // Model::locality_order. The schedule depends only on the step number: a restart sorts where
+  // the uninterrupted run did.
+  long sort_every = 0;
+  bool sort_due = false;
+  long sorts = 0;  // sorts done (tests)
+  void before_step(long step) {
+    if (sort_every > 0 && (step - 1) % sort_every == 0) sort_due = true;
+  }
+  // Reorders the massive particles now (x, y, u, v, m and id; RK4's stage copies are dropped),
+  // if the model has an order; marks the field stale.
+  void sort_for_locality();
 
   System(const Physics& ph, Model& mdl, Particles& p, Tracers& t, const Controls& c = {});
   void ensure_field();     // rebuild the field if the massive particles moved
@@ -44,6 +59,8 @@ struct System {
 
   // scratch, sized once
   std::vector<double> gx, gy, tgx, tgy;
+  std::vector<std::uint32_t> order;
+  std::vector<double> permute_scratch;
   Particles stage_p, stage_k1, stage_k2;  // RK4 only
   Particles stage_t, stage_t1, stage_t2;
 };

@@ -4,9 +4,11 @@
 // potential part of the energy. SPH (paper eqs. 3.2, 3.6, 3.7) and HPM (METHOD 2, eq. 5.3) both
 // implement it; the kick K(tau): u <- u - tau c0 grad hbar(X) is then method-independent.
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "solver/particles.hpp"
 #include "solver/physics.hpp"
@@ -47,6 +49,15 @@ class Model {
   // Potential energy of the current field: HPM (c0/2) dx^2 sum_ij h_ij g_ij (eq. 5.3);
   // SPH (c0/2) sum_k m_k hbar(X_k), self terms included (eq. 3.7).
   virtual double potential_energy(const Particles& massive) const = 0;
+
+  // An order of the massive particles that makes the next update() cheaper (HPM: the spread's
+  // register window, SplineGrid::window_order): order[k] is the particle to move to position k.
+  // False when the method has none (the default); the particles then keep their order.
+  virtual bool locality_order(const Particles& massive, std::vector<std::uint32_t>& order) const {
+    (void)massive;
+    (void)order;
+    return false;
+  }
 
   // Length used to judge loop resolution (longest segment / dx): the HPM grid spacing, or the
   // SPH smoothing length.

@@ -3,6 +3,7 @@
 // Massive particles carry a fixed mass m_k = h0(a_k) dA (METHOD 2); tracers have zero mass,
 // their own position and velocity (METHOD 4, paper eq. 4.1), and are never spread.
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace kelvin {
@@ -11,11 +12,34 @@ struct Particles {
   std::vector<double> x, y;  // positions [length]; massive particles are kept wrapped into the box
   std::vector<double> u, v;  // velocities [length/time]
   std::vector<double> m;     // masses [length^3] (depth x area); empty for tracers
+  // Massive particles once sorted for locality (System::sort_for_locality, issue 5): id[k] is
+  // the lattice index of the particle now at position k. Empty: still in lattice order.
+  std::vector<std::uint64_t> id;
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n, bool with_mass) {
     x.assign(n, 0.0); y.assign(n, 0.0); u.assign(n, 0.0); v.assign(n, 0.0);
     m.assign(with_mass ? n : 0, 0.0);
+    id.clear();
+  }
+  // lattice_position()[l]: the position k of the particle with lattice index l (the identity
+  // while id is empty).
+  std::vector<std::size_t> lattice_position() const {
+    std::vector<std::size_t> at(size());
+    for (std::size_t k = 0; k < at.size(); ++k) at[id.empty() ? k : static_cast<std::size_t>(id[k])] = k;
+    return at;
+  }
+  // The particles in lattice order (a copy; id empty).
+  Particles in_lattice_order() const {
+    if (id.empty()) return *this;
+    Particles o;
+    o.resize(size(), !m.empty());
+    for (std::size_t k = 0; k < size(); ++k) {
+      const auto l = static_cast<std::size_t>(id[k]);
+      o.x[l] = x[k]; o.y[l] = y[k]; o.u[l] = u[k]; o.v[l] = v[k];
+      if (!m.empty()) o.m[l] = m[k];
+    }
+    return o;
   }
 };
 

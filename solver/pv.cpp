@@ -186,6 +186,7 @@ PvDiagnostics::PvDiagnostics(const Physics& phys, int n_grid, const Particles& m
       fft_(n_grid),
       qk_(N_, 0.0),
       qk0_(N_, 0.0),
+      at_(N_, 0),
       part_pts_(phys, N_),
       grid_pts_(phys, h_.size()),
       poly_(max_loop_vertices(tracers0)),
@@ -214,8 +215,9 @@ PvDiagnostics::PvDiagnostics(const Physics& phys, int n_grid, const Particles& m
       }
     grid_pts_.assign(gx, gy);
   }
+  set_lattice_positions(massive0);
   evaluate_fields(massive0);
-  qk0_ = qk_;
+  for (std::size_t l = 0; l < N_; ++l) qk0_[l] = qk_[at_[l]];
   const double qb = phys_.f0 / phys_.H;
   double s = 0;
   bool empty = false;  // a NaN q_k: the particle sits next to an empty grid node
@@ -230,6 +232,17 @@ PvDiagnostics::PvDiagnostics(const Physics& phys, int n_grid, const Particles& m
   std::vector<LoopPv> loops0(loops_.size());
   evaluate_loops(massive0, tracers0, loops0);
   for (std::size_t l = 0; l < loops_.size(); ++l) loops_[l].inside0 = loops0[l].inside;
+}
+
+// at_[l]: the position of lattice particle l in p (particles sorted for locality carry id).
+// Every per-particle sum runs in lattice order, so the sums do not depend on the sorting.
+void PvDiagnostics::set_lattice_positions(const Particles& p) {
+  if (!p.id.empty() && p.id.size() != N_) throw std::invalid_argument("PV diagnostics: particle order of the wrong size");
+  for (std::size_t k = 0; k < N_; ++k) {
+    const std::size_t l = p.id.empty() ? k : static_cast<std::size_t>(p.id[k]);
+    if (l >= N_) throw std::invalid_argument("PV diagnostics: particle order out of range");
+    at_[l] = k;
+  }
 }
 
 void PvDiagnostics::evaluate_fields(const Particles& p) {
@@ -278,8 +291,9 @@ void PvDiagnostics::evaluate_fields(const Particles& p) {
 void PvDiagnostics::enstrophies(const Particles& p, double q2[3], double q3[3], double qa2[3]) const {
   const double qb = phys_.f0 / phys_.H;
   for (int c = 0; c < 3; ++c) q2[c] = q3[c] = qa2[c] = 0;
-  for (std::size_t k = 0; k < N_; ++k) {
-    const double m = p.m[k], a = qk0_[k], b = qk_[k];
+  for (std::size_t l = 0; l < N_; ++l) {
+    const std::size_t k = at_[l];
+    const double m = p.m[k], a = qk0_[l], b = qk_[k];
     q2[0] += m * a * a;
     q3[0] += m * a * a * a;
     qa2[0] += m * (a - qb) * (a - qb);
@@ -315,10 +329,11 @@ void PvDiagnostics::evaluate_loops(const Particles& p, const Tracers& tr, std::v
     poly_.assign(tr.p.x, tr.p.y, ring.offset, ref.M, ring.M / ref.M);
     o.area = poly_.signed_area();
     poly_.winding(phys_, part_pts_, wk_);
-    for (std::size_t k = 0; k < N_; ++k) {
+    for (std::size_t l = 0; l < N_; ++l) {
+      const std::size_t k = at_[l];
       const int w = wk_[k];
       if (w == 0) continue;
-      o.particle_sum += w * p.m[k] * qk0_[k];
+      o.particle_sum += w * p.m[k] * qk0_[l];
       o.particle_sum_now += w * p.m[k] * qk_[k];
       o.inside += std::abs(w);
     }
@@ -346,6 +361,7 @@ void PvDiagnostics::evaluate_loops(const Particles& p, const Tracers& tr, std::v
 void PvDiagnostics::sample(double t, const Particles& p, const Tracers& tr, PvSample& out) {
   if (p.size() != N_ || p.m.size() != N_)
     throw std::invalid_argument("PV diagnostics: particle count differs from the initial state");
+  set_lattice_positions(p);
   evaluate_fields(p);
   out.t = t;
   out.revolutions = phys_.f0 != 0 ? t / phys_.revolution_period() : kNaN;
@@ -353,8 +369,9 @@ void PvDiagnostics::sample(double t, const Particles& p, const Tracers& tr, PvSa
   out.q_scale = q_scale_;
   out.h_min = h_min_;
   double s2 = 0, mx = 0, qmin = INFINITY, qmax = -INFINITY;
-  for (std::size_t k = 0; k < N_; ++k) {
-    const double d = qk_[k] - qk0_[k];
+  for (std::size_t l = 0; l < N_; ++l) {
+    const std::size_t k = at_[l];
+    const double d = qk_[k] - qk0_[l];
     s2 += d * d;
     mx = std::max(mx, std::abs(d));
     qmin = std::min(qmin, qk_[k]);

@@ -171,7 +171,8 @@ class PvDiagnostics {
  public:
   // massive0 and tracers0: the initial state (t = 0). q_k(0), the enstrophies at t = 0 and
   // the initial particle counts inside each loop are computed here. every_sample_M = false
-  // checks only the finest resolution of each ring. The particles must keep their order.
+  // checks only the finest resolution of each ring. Massive particles may be reordered later
+  // if their id says how (Particles::id); q_k(0) and every sum over particles follow the id.
   PvDiagnostics(const Physics& phys, int n_grid, const Particles& massive0,
                 const Tracers& tracers0, bool every_sample_M = true);
   PvDiagnostics(const PvDiagnostics&) = delete;
@@ -191,7 +192,7 @@ class PvDiagnostics {
   const std::vector<double>& vorticity() const { return zeta_; }
   const std::vector<double>& grid_pv() const { return q_; }
   const std::vector<double>& particle_pv() const { return qk_; }  // q_k of the last evaluation
-  const std::vector<double>& initial_pv() const { return qk0_; }  // q_k(0)
+  const std::vector<double>& initial_pv() const { return qk0_; }  // q_k(0), lattice order
   // Last particle winding numbers (of the last loop evaluated), for tests.
   const std::vector<int>& particle_winding() const { return wk_; }
 
@@ -204,6 +205,7 @@ class PvDiagnostics {
   void evaluate_loops(const Particles& p, const Tracers& tr, std::vector<LoopPv>& loops);
   // Q_f for f = q^2, q^3, (q - f0/H)^2 into q2[3], q3[3], qa2[3]: fixed, particles, grid.
   void enstrophies(const Particles& p, double q2[3], double q3[3], double qa2[3]) const;
+  void set_lattice_positions(const Particles& p);
 
   Physics phys_;
   int n_;
@@ -213,7 +215,8 @@ class PvDiagnostics {
   std::vector<double> h_, u_, v_, zeta_, q_, qpad_;  // qpad_: q with its halo, (n+3)^2
   std::vector<std::complex<double>> uhat_;
   RealFft2d fft_;
-  std::vector<double> qk_, qk0_;
+  std::vector<double> qk_, qk0_;  // qk_ in the particles' order, qk0_ in lattice order
+  std::vector<std::size_t> at_;   // position of each lattice particle (set_lattice_positions)
   double q_scale_ = 1;
   // enstrophies at t = 0: fixed, particles, grid for q^2, q^3, (q - f0/H)^2
   double q2_0_[3] = {0, 0, 0}, q3_0_[3] = {0, 0, 0}, qa2_0_[3] = {0, 0, 0};

@@ -80,7 +80,17 @@ void check_resume(const RunState& r, const RunState& fresh, long n_steps) {
     fail("the checkpoint holds " + std::to_string(p.x.size()) + " particles, the case " + std::to_string(n));
   if (t.x.size() != nt || t.y.size() != nt || t.u.size() != nt || t.v.size() != nt)
     fail("the checkpoint holds " + std::to_string(t.x.size()) + " tracers, the case " + std::to_string(nt));
-  if (!same_bits(p.m, fresh.massive.m)) fail("the particle masses differ");
+  // The stored particles are in the order of the sorts done (id: their lattice indices).
+  if (!p.id.empty()) {
+    if (p.id.size() != n) fail("the particle order holds " + std::to_string(p.id.size()) + " entries, not " + std::to_string(n));
+    std::vector<bool> seen(n, false);
+    for (std::uint64_t l : p.id) {
+      if (l >= n || seen[l]) fail("the particle order is not a permutation of the lattice");
+      seen[l] = true;
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    if (!same_bits(p.m[k], fresh.massive.m[p.id.empty() ? k : p.id[k]])) fail("the particle masses differ");
   if (!same_bits(r.energy0, fresh.energy0)) fail("H(0) differs");
   if (!same_bits(r.mass0, fresh.mass0)) fail("the mass at t = 0 differs");
   if (r.circulation0.size() != fresh.circulation0.size()) fail("the number of rings differs");
@@ -106,6 +116,7 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
   tr = make_tracers(cfg.rings);
   set_initial_velocities(cfg, *model, p, tr.p);
   System sys(ph, *model, p, tr, cfg.controls);
+  sys.sort_every = cfg.method == MethodKind::hpm ? cfg.hpm.sort_every : 0;
   sys.ensure_field();
   rec.resolution_length = model->resolution_length();
   rec.n_particles = p.size();
@@ -160,8 +171,10 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
         s.v = snap->grid_v();
         s.zeta = snap->vorticity();
         s.q = snap->grid_pv();
-        s.particles = p;
+        s.particles = p.in_lattice_order();  // particle k of every snapshot is lattice particle k
         s.particle_q = snap->particle_pv();
+        if (!p.id.empty())
+          for (std::size_t k = 0; k < p.size(); ++k) s.particle_q[p.id[k]] = snap->particle_pv()[k];
         s.tracers = tr;
         rec.snapshots.push_back(std::move(s));
       }
@@ -180,6 +193,7 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
     const RunState& r = *opts.resume;
     st.step = r.step;
     p.x = r.massive.x; p.y = r.massive.y; p.u = r.massive.u; p.v = r.massive.v;
+    p.m = r.massive.m; p.id = r.massive.id;  // in the order of the sorts done so far
     tr.p.x = r.tracers.p.x; tr.p.y = r.tracers.p.y; tr.p.u = r.tracers.p.u; tr.p.v = r.tracers.p.v;
     sys.positions_changed();  // the field and the cached gradients are rebuilt from these positions
     const RunConfig keep = rec.config;
@@ -216,6 +230,7 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
         checkpoint(step - 1);
         break;
       }
+      sys.before_step(step);
       integ.step(sys, cfg.dt);
       const double t = static_cast<double>(step) * cfg.dt;
       const bool is_out = next_out < out_steps.size() && step == out_steps[next_out];

@@ -19,6 +19,7 @@
 //     count; between thread counts they differ by the reassociation of those sums (round-off).
 // A non-finite position raises std::domain_error after the parallel loop (never inside it).
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -47,6 +48,12 @@ class SplineGrid {
   void spread3(std::span<const double> x, std::span<const double> y, std::span<const double> m,
                std::span<const double> u, std::span<const double> v, double scale,
                std::span<double> out_h, std::span<double> out_hu, std::span<double> out_hv);
+
+  // A stable order of the points by the spread's register window (cell row ix, then the block
+  // of 4 cells floor(iy / 4) in y): order[k] is the index of the point to put at position k.
+  // Points that are not finite go last. Counting sort, O(N + n^2 / 4).
+  void window_order(std::span<const double> x, std::span<const double> y,
+                    std::vector<std::uint32_t>& order) const;
 
   // Padded copy with periodic halo: dst[P][Q] = src[(P-1) mod n][(Q-1) mod n].
   void fill_padded(std::span<const double> src, std::span<double> dst) const;
@@ -84,6 +91,7 @@ class SplineGrid {
   int n_, np_;
   double dx_, inv_dx_, x0_, y0_;
   std::vector<double> acc_;  // per-chunk padded accumulators, F * chunks * (n+3)^2
+  mutable std::vector<std::uint32_t> keys_, counts_;  // window_order's scratch
 };
 
 }  // namespace kelvin

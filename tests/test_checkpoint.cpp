@@ -6,7 +6,11 @@
 // files of a run that was never interrupted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -172,7 +176,11 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(Variant{"hpm_strang", {}}, Variant{"hpm_yoshida", {"time.integrator=yoshida"}},
                       Variant{"hpm_verlet", {"time.integrator=verlet"}},
                       Variant{"sph_cubic_spline_strang", {"method.name=sph", "sph.kernel=cubic_spline"}},
-                      Variant{"sph_wendland_rk4", {"method.name=sph", "time.integrator=rk4"}}),
+                      Variant{"sph_wendland_rk4", {"method.name=sph", "time.integrator=rk4"}},
+                      // Sorting for locality (issue 5): a sort before every step, and RK4 (whose
+                      // stage state copies the masses) sorted every 7 steps.
+                      Variant{"hpm_strang_sorted_every_step", {"hpm.sort_every=1"}},
+                      Variant{"hpm_rk4_sorted_every_7", {"time.integrator=rk4", "hpm.sort_every=7"}}),
     [](const ::testing::TestParamInfo<Variant>& i) { return std::string(i.param.name); });
 
 // The gradient Strang caches at the end of a step (for the next step's first half kick) equals,
@@ -433,3 +441,78 @@ TEST_F(CheckpointCli, BadRestartsAreRefused) {
 }
 
 }  // namespace
+
+namespace kelvin {
+namespace {
+
+// Sorting the massive particles by cell (hpm.sort_every, issue 5) reorders sums and nothing
+// else: the run agrees with an unsorted one to round-off, snapshots list the particles in
+// lattice order (the masses, fixed per particle, bitwise), and PV q_k(0) follows the particles.
+TEST(Sorting, ChangesOnlyRoundOff) {
+  const RunRecord plain = run_case(small_case({"hpm.sort_every=0"}));
+  for (const char* every : {"hpm.sort_every=1", "hpm.sort_every=13"}) {
+    SCOPED_TRACE(every);
+    const RunRecord sorted = run_case(small_case({every}));
+    ASSERT_TRUE(plain.complete && sorted.complete);
+    ASSERT_EQ(plain.diagnostics.size(), sorted.diagnostics.size());
+    double de = 0, dc = 0, dx = 0, dq = 0, dpv = 0;
+    for (std::size_t i = 0; i < plain.diagnostics.size(); ++i)
+      de = std::max(de, std::abs(plain.diagnostics[i].energy - sorted.diagnostics[i].energy) /
+                            std::abs(plain.diagnostics[i].energy));
+    ASSERT_EQ(plain.circulation.size(), sorted.circulation.size());
+    for (std::size_t i = 0; i < plain.circulation.size(); ++i)
+      dc = std::max(dc, std::abs(plain.circulation[i].circulation - sorted.circulation[i].circulation) /
+                            std::abs(plain.circulation[i].circulation));
+    ASSERT_EQ(plain.snapshots.size(), 1u);
+    ASSERT_EQ(sorted.snapshots.size(), 1u);
+    const Particles &a = plain.snapshots[0].particles, &b = sorted.snapshots[0].particles;
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_TRUE(b.id.empty());
+    EXPECT_TRUE(same_bytes(a.m, b.m)) << "snapshot particles are not in lattice order";
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      dx = std::max({dx, std::abs(a.x[k] - b.x[k]), std::abs(a.y[k] - b.y[k])});
+      dq = std::max(dq, std::abs(plain.snapshots[0].particle_q[k] - sorted.snapshots[0].particle_q[k]));
+    }
+    ASSERT_EQ(plain.pv.size(), sorted.pv.size());
+    for (std::size_t i = 0; i < plain.pv.size(); ++i)
+      dpv = std::max(dpv, std::abs(plain.pv[i].drift_rms - sorted.pv[i].drift_rms));
+    std::printf("[          ] %s: energy %.1e, C_M %.1e (relative), positions %.1e, snapshot q_k %.1e, PV drift %.1e\n",
+                every, de, dc, dx, dq, dpv);
+    EXPECT_LT(de, 1e-13);
+    EXPECT_LT(dc, 1e-13);
+    EXPECT_LT(dx, 1e-12);
+    EXPECT_LT(dq, 1e-10);
+    EXPECT_LT(dpv, 1e-10);
+    EXPECT_GT(dx + dq, 0.0) << "sorting changed nothing at all: was it done?";
+  }
+}
+
+// A checkpoint whose particle order is not a permutation of the lattice is refused.
+TEST(Sorting, RestartRefusesABadParticleOrder) {
+  const RunConfig cfg = small_case({"hpm.sort_every=1"});
+  std::optional<RunState> saved;
+  RunOptions o;
+  o.checkpoint_every = 30;
+  o.on_checkpoint = [&](const RunState& s) {
+    if (!saved) saved = s;
+  };
+  run_case(cfg, o);
+  ASSERT_TRUE(saved);
+  ASSERT_EQ(saved->massive.id.size(), saved->massive.size());
+  RunState bad = *saved;
+  bad.massive.id[3] = bad.massive.id[4];
+  RunOptions r;
+  r.resume = &bad;
+  try {
+    run_case(cfg, r);
+    ADD_FAILURE() << "a duplicated particle id was accepted";
+  } catch (const RestartMismatch& e) {
+    EXPECT_NE(std::string(e.what()).find("not a permutation"), std::string::npos) << e.what();
+  }
+  bad = *saved;
+  std::swap(bad.massive.m[0], bad.massive.m[1]);  // masses that do not follow the ids
+  EXPECT_THROW(run_case(cfg, r), RestartMismatch);
+}
+
+}  // namespace
+}  // namespace kelvin

@@ -36,6 +36,10 @@ class HpmModel final : public Model {
              std::span<double> h) const override;
   double potential_energy(const Particles& massive) const override;
   double resolution_length() const override { return dx_; }
+  bool locality_order(const Particles& massive, std::vector<std::uint32_t>& order) const override {
+    grid_.window_order(massive.x, massive.y, order);
+    return true;
+  }
 
   // The phases, public so that tests and benchmarks can call them one by one.
   void spread(const Particles& massive);  // fills h (grid depth)
