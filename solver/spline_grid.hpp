@@ -9,7 +9,10 @@
 // contiguous and unfolded; fold_padded / fill_padded convert to and from the n^2 layout.
 //
 // Speed (issue 5): the four weights of a direction are one 4-wide SIMD polynomial
-// (CubicBSpline::weights4); a stencil row is one 4-wide load or store. Spreading, gathering and
+// (CubicBSpline::weights4); a stencil row is one 4-wide load or store. The gradient takes four
+// points at a time (cells4, two points per 8-wide vector, one transposed reduction); spreading
+// keeps a window of 4 x 8 nodes in registers (spread_impl). Every point and node still gets the
+// arithmetic of the one-point-at-a-time loops, in the same order. Spreading, gathering and
 // interpolating run on OpenMP threads when the build has OpenMP:
 //   - gathers: every point is computed by one thread, so results do not depend on the thread
 //     count at all;
