@@ -71,7 +71,10 @@ std::string git_commit(const std::string& source_dir) {
   std::string head = one_line(capture(git + " rev-parse --short=12 HEAD 2>/dev/null", ok));
   if (!ok || head.empty() || head.find(' ') != std::string::npos) return "unknown";
   bool ok_status = false;
-  std::string status = capture(git + " status --porcelain 2>/dev/null", ok_status);
+  // Uncommitted changes make the commit "-dirty", except under reports/: those are kelvin's own
+  // outputs, which `make study` rewrites while it runs (one study's tables would otherwise mark
+  // every later study's commit dirty).
+  std::string status = capture(git + " status --porcelain -- . ':(exclude)reports' 2>/dev/null", ok_status);
   if (ok_status && !status.empty()) head += "-dirty";
   return head;
 }
