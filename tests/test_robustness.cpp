@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <cstdlib>
 #include <sstream>
 
 #include <sys/stat.h>
@@ -13,6 +14,7 @@
 
 #include "cli_support.hpp"
 #include "solver/interrupt.hpp"
+#include "solver/provenance.hpp"
 #include "solver/run.hpp"
 #include "solver/stability.hpp"
 
@@ -251,4 +253,23 @@ TEST_F(Robustness, OutputPathsThatCannotBeUsedAreRefused) {
   EXPECT_TRUE(fs::exists(used / "summary.json"));
   for (const auto& e : fs::directory_iterator(used))
     EXPECT_EQ(e.path().filename().string().find(".kelvin-probe"), std::string::npos) << e.path();
+}
+
+// The commit stamp (solver/provenance.cpp): "-dirty" for uncommitted source changes, not for
+// changes under reports/ (kelvin's own outputs, rewritten by make study as it runs).
+TEST(Provenance, ReportsDoNotMakeTheCommitDirty) {
+  const std::string repo = ::testing::TempDir() + "kelvin_git_" + std::to_string(::getpid());
+  const std::string git = "git -C '" + repo + "' -c user.name=t -c user.email=t@t ";
+  ASSERT_EQ(std::system(("rm -rf '" + repo + "' && mkdir -p '" + repo + "/reports' && " + git + "init -q && echo a > '" +
+                         repo + "/src.txt' && echo r > '" + repo + "/reports/r.md' && " + git + "add -A && " + git +
+                         "commit -qm c")
+                            .c_str()),
+            0);
+  const std::string clean = kelvin::git_commit(repo);
+  ASSERT_EQ(clean.size(), 12u) << clean;
+  ASSERT_EQ(std::system(("echo changed >> '" + repo + "/reports/r.md'").c_str()), 0);
+  EXPECT_EQ(kelvin::git_commit(repo), clean);
+  ASSERT_EQ(std::system(("echo changed >> '" + repo + "/src.txt'").c_str()), 0);
+  EXPECT_EQ(kelvin::git_commit(repo), clean + "-dirty");
+  std::system(("rm -rf '" + repo + "'").c_str());
 }
