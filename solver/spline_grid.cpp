@@ -32,6 +32,16 @@ inline bool all_lanes(v4l m) {
   const v4l h = m & __builtin_shufflevector(m, m, 2, 3, 0, 1);
   return (h[0] & h[1]) != 0;
 }
+// locate()'s fold of s into [0, n) for four values with |s / n| < 2^30: s - n floor(s / n), and
+// 0 where rounding gave n. floor(q) = trunc(q) - (q < trunc(q)), the truncation exact in int32.
+inline v4d fold4(v4d s, double n) {
+  const v4d q = s / n;
+  const v4d tq = __builtin_convertvector(__builtin_convertvector(q, v4i), v4d);
+  const v4d one = {1.0, 1.0, 1.0, 1.0}, zero = {0.0, 0.0, 0.0, 0.0};
+  const v4d fl = tq - ((q < tq) ? one : zero);
+  const v4d inside = (s >= 0) & (s < n) ? s : s - n * fl;
+  return inside < n ? inside : zero;
+}
 inline double hsum(v4d v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 // The horizontal sums of two vectors in one reduction: (hsum(p), hsum(q)), each summed as
 // (p0 + p1) + (p2 + p3) like hsum.
@@ -125,11 +135,19 @@ bool SplineGrid::stencil(double x, double y, std::size_t& off, double& tx, doubl
 
 inline unsigned SplineGrid::cells4(const double* x, const double* y, int ix[4], int iy[4], double tx[4],
                                    double ty[4]) const {
-  const v4d sx = (load4(x) - x0_) * inv_dx_, sy = (load4(y) - y0_) * inv_dx_;
+  v4d sx = (load4(x) - x0_) * inv_dx_, sy = (load4(y) - y0_) * inv_dx_;
   const double n = n_;
   const v4l inside = (sx >= 0) & (sx < n) & (sy >= 0) & (sy < n);
-  if (all_lanes(inside)) {
-    // The common case, as in locate(): truncation is floor for s >= 0.
+  // Points outside the box (unwrapped tracers) within 2^30 boxes of it: locate()'s fold
+  // s - n floor(s / n) as SIMD, floor from truncation (exact there). NaN and farther points
+  // fail the range test and go through locate() one by one.
+  const double far = 1073741824.0 * n;
+  if (!all_lanes(inside) && all_lanes((sx > -far) & (sx < far) & (sy > -far) & (sy < far))) {
+    sx = fold4(sx, n);
+    sy = fold4(sy, n);
+  }
+  if (all_lanes((sx >= 0) & (sx < n) & (sy >= 0) & (sy < n))) {
+    // As in locate(): truncation is floor for s >= 0.
     const v4i jx = __builtin_convertvector(sx, v4i), jy = __builtin_convertvector(sy, v4i);
     store4(tx, sx - __builtin_convertvector(jx, v4d));
     store4(ty, sy - __builtin_convertvector(jy, v4d));

@@ -342,7 +342,10 @@ class CheckpointCli : public kelvin::testing::KelvinCliTest {
 TEST_F(CheckpointCli, SigtermThenRestartGivesTheUninterruptedFiles) {
   const std::string sets =
       " --set particles.n=32 --set hpm.grid=16 --set rings[0].M=400 --set rings[0].sample_M=[100,200,400]"
-      " --set output.revolutions=[0.5,1] --set output.checkpoint_every=10 -q";
+      // 1000 steps: long enough (a few tenths of a second) that the SIGTERM sent when the first
+      // checkpoint appears lands inside the run even on a loaded machine (200 steps did not once
+      // the kernels got faster).
+      " --set output.revolutions=[0.5,5] --set output.checkpoint_every=10 -q";
   const std::string caseq = shell_quote(two_vortex_toml().string());
   const fs::path whole = dir_ / "whole", cut = dir_ / "cut";
   auto r = kelvin("run " + caseq + " --out " + shell_quote(whole.string()) + sets);
@@ -362,7 +365,7 @@ TEST_F(CheckpointCli, SigtermThenRestartGivesTheUninterruptedFiles) {
   EXPECT_FALSE(partial["complete"].get<bool>());
   const long stopped_at = partial["steps"].get<long>();
   EXPECT_GE(stopped_at, 10);
-  EXPECT_LT(stopped_at, 200);
+  EXPECT_LT(stopped_at, 1000);
   const Checkpoint c = read_checkpoint(cut / "checkpoint.bin");
   EXPECT_EQ(c.state.step, stopped_at) << "the SIGTERM checkpoint holds the last completed step";
 
@@ -379,8 +382,8 @@ TEST_F(CheckpointCli, SigtermThenRestartGivesTheUninterruptedFiles) {
   EXPECT_EQ(compared, 6u);  // diagnostics, circulation, loops, summary, pv, pv_loops
   const auto j = nlohmann::json::parse(read_file(cut / "summary.json"));
   EXPECT_TRUE(j["complete"].get<bool>());
-  EXPECT_EQ(j["steps"].get<long>(), 200);
-  std::printf("[          ] SIGTERM at step %ld of 200, restarted: %zu files equal\n", stopped_at, compared);
+  EXPECT_EQ(j["steps"].get<long>(), 1000);
+  std::printf("[          ] SIGTERM at step %ld of 1000, restarted: %zu files equal\n", stopped_at, compared);
 }
 
 // What --restart refuses, each with exit status 2 and the outputs left as they were.

@@ -89,9 +89,10 @@ TEST_F(Robustness, InterruptRequestEndsTheRunCleanly) {
 
 TEST_F(Robustness, SigintDuringARunLeavesIncompleteOutputs) {
   const fs::path out = dir_ / "sigint";
-  // The reference case takes about 3 s; SIGINT after 0.7 s.
+  // The reference case run to T = 60 revolutions takes about 4 s (to 15, under 1 s since the
+  // kernels of issue 5: too close to the signal); SIGINT after 0.7 s.
   const auto r = kelvin_raw("timeout --preserve-status -s INT 0.7 " + shell_quote(KELVIN_EXE) + " run " + ref() +
-                            " --out " + shell_quote(out.string()) + " -q");
+                            " --out " + shell_quote(out.string()) + " --set output.revolutions=[3,6,60] -q");
   EXPECT_EQ(r.exit_code, 130) << r.err;
   const auto j = nlohmann::json::parse(read_file(out / "summary.json"));
   EXPECT_FALSE(j["complete"].get<bool>());
