@@ -32,9 +32,9 @@ void System::sort_for_locality() {
     for (std::size_t k = 0; k < n; ++k) permute_scratch[k] = (*a)[order[k]];
     a->swap(permute_scratch);
   }
-  std::vector<std::uint64_t> ids(n);
-  for (std::size_t k = 0; k < n; ++k) ids[k] = p.id[order[k]];
-  p.id.swap(ids);
+  id_scratch.resize(n);
+  for (std::size_t k = 0; k < n; ++k) id_scratch[k] = p.id[order[k]];
+  p.id.swap(id_scratch);
   stage_p = Particles{};  // RK4 copies the masses into its stage state once: copy them again
   positions_changed();
   ++sorts;

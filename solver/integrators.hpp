@@ -61,6 +61,7 @@ struct System {
   std::vector<double> gx, gy, tgx, tgy;
   std::vector<std::uint32_t> order;
   std::vector<double> permute_scratch;
+  std::vector<std::uint64_t> id_scratch;
   Particles stage_p, stage_k1, stage_k2;  // RK4 only
   Particles stage_t, stage_t1, stage_t2;
 };

@@ -22,13 +22,6 @@ struct Particles {
     m.assign(with_mass ? n : 0, 0.0);
     id.clear();
   }
-  // lattice_position()[l]: the position k of the particle with lattice index l (the identity
-  // while id is empty).
-  std::vector<std::size_t> lattice_position() const {
-    std::vector<std::size_t> at(size());
-    for (std::size_t k = 0; k < at.size(); ++k) at[id.empty() ? k : static_cast<std::size_t>(id[k])] = k;
-    return at;
-  }
   // The particles in lattice order (a copy; id empty).
   Particles in_lattice_order() const {
     if (id.empty()) return *this;
