@@ -244,15 +244,18 @@ void after_move(System& s) {
 void kick(System& s, double tau) {
   const bool ec = s.controls.explicit_coriolis;
   if (!s.gradients_current && !ec) {
-    // The gradients are computed here anyway: the kick rides along in the same sweep
-    // (Model::gradient_kick; the values of evaluate_gradients() then kick_set()).
+    // The gradients are computed here anyway: the kick rides along in the same sweep when the
+    // model can fuse them (Model::gradient_kick; the values of evaluate_gradients() then
+    // kick_set()). A model that cannot falls through to those two below.
     s.ensure_field();
     const double a = tau * s.phys.c0;
-    s.model->gradient_kick(s.massive->x, s.massive->y, s.gx, s.gy, s.massive->u, s.massive->v, a);
     Particles& t = s.tracers->p;
-    if (t.size() > 0) s.model->gradient_kick(t.x, t.y, s.tgx, s.tgy, t.u, t.v, a);
-    s.gradients_current = true;
-    return;
+    if (s.model->gradient_kick(s.massive->x, s.massive->y, s.gx, s.gy, s.massive->u, s.massive->v, a)) {
+      if (t.size() > 0 && !s.model->gradient_kick(t.x, t.y, s.tgx, s.tgy, t.u, t.v, a))
+        throw std::logic_error("a model fused the particles' kick but not the tracers'");
+      s.gradients_current = true;
+      return;
+    }
   }
   s.evaluate_gradients();
   kick_set(*s.massive, s.gx, s.gy, tau, s.phys.c0, s.phys.f0, ec);

@@ -28,18 +28,14 @@ class Model {
   virtual void gradient(std::span<const double> x, std::span<const double> y,
                         std::span<double> gx, std::span<double> gy) const = 0;
 
-  // gradient() and then the kick u -= a gx, v -= a gy at the same points (a = tau c0): the same
-  // values as the two loops one after the other. HPM fuses them into one sweep (issue 5).
-  virtual void gradient_kick(std::span<const double> x, std::span<const double> y,
+  // gradient() and the kick u -= a gx, v -= a gy at the same points (a = tau c0) in one sweep,
+  // when the method can fuse them (HPM, issue 5): the same values as the two loops one after the
+  // other. False (the default) when it cannot; the integrator then runs the two loops itself.
+  virtual bool gradient_kick(std::span<const double> x, std::span<const double> y,
                              std::span<double> gx, std::span<double> gy, std::span<double> u,
                              std::span<double> v, double a) const {
-    gradient(x, y, gx, gy);
-    const auto n = static_cast<std::ptrdiff_t>(u.size());
-#pragma omp parallel for schedule(static) if (n >= 4096)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-      u[k] -= a * gx[k];
-      v[k] -= a * gy[k];
-    }
+    (void)x, (void)y, (void)gx, (void)gy, (void)u, (void)v, (void)a;
+    return false;
   }
 
   // hbar at n points.

@@ -145,7 +145,7 @@ TEST(Hpm, GridGradientControlIsNotTheGradient) {
 }
 
 // The fused gradient-and-kick sweep (issue 5) gives the values of gradient() followed by the
-// kick loop (Model's default), bitwise, for 4k + 1 points (a remainder after the blocks of four).
+// kick loop, bitwise, for 4k + 1 points (a remainder after the blocks of four).
 TEST(Hpm, GradientKickIsGradientThenKick) {
   Physics ph;
   HpmOptions opt;
@@ -163,8 +163,12 @@ TEST(Hpm, GradientKickIsGradientThenKick) {
   }
   std::vector<double> u2 = u1, v2 = v1;
   const double a = 0.0123;
-  model.gradient_kick(p.x, p.y, gx1, gy1, u1, v1, a);
-  model.Model::gradient_kick(p.x, p.y, gx2, gy2, u2, v2, a);
+  ASSERT_TRUE(model.gradient_kick(p.x, p.y, gx1, gy1, u1, v1, a));
+  model.gradient(p.x, p.y, gx2, gy2);
+  for (std::size_t k = 0; k < n; ++k) {  // the integrator's kick loop (kick_set)
+    u2[k] -= a * gx2[k];
+    v2[k] -= a * gy2[k];
+  }
   for (std::size_t k = 0; k < n; ++k) {
     ASSERT_EQ(gx1[k], gx2[k]) << k;
     ASSERT_EQ(gy1[k], gy2[k]) << k;

@@ -100,14 +100,12 @@ void HpmModel::gradient(std::span<const double> x, std::span<const double> y,
 }
 
 // Step 4 with the kick in the same sweep (the grid-gradient control keeps the two loops).
-void HpmModel::gradient_kick(std::span<const double> x, std::span<const double> y,
+bool HpmModel::gradient_kick(std::span<const double> x, std::span<const double> y,
                              std::span<double> gx, std::span<double> gy, std::span<double> u,
                              std::span<double> v, double a) const {
-  if (grid_gradient_force_) {
-    Model::gradient_kick(x, y, gx, gy, u, v, a);
-    return;
-  }
+  if (grid_gradient_force_) return false;
   grid_.gradient(gp_.data(), x, y, gx, gy, GridKick{u.data(), v.data(), a});
+  return true;
 }
 
 // Step 3: hbar(x) = sum_ij g_ij psi_ij(x).

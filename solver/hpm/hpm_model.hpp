@@ -29,7 +29,7 @@ class HpmModel final : public Model {
   void update(const Particles& massive) override;
   void gradient(std::span<const double> x, std::span<const double> y,
                 std::span<double> gx, std::span<double> gy) const override;
-  void gradient_kick(std::span<const double> x, std::span<const double> y,
+  bool gradient_kick(std::span<const double> x, std::span<const double> y,
                      std::span<double> gx, std::span<double> gy, std::span<double> u,
                      std::span<double> v, double a) const override;
   void depth(std::span<const double> x, std::span<const double> y,
