@@ -61,22 +61,24 @@ inline v8d pair(v4d a, v4d b) { return __builtin_shufflevector(a, b, 0, 1, 2, 3,
 inline v4d low(v8d v) { return __builtin_shufflevector(v, v, 0, 1, 2, 3); }
 inline v4d high(v8d v) { return __builtin_shufflevector(v, v, 4, 5, 6, 7); }
 inline v8d pair_load(const double* p, const double* q) { return pair(load4(p), load4(q)); }
+// (v[A] x 4, v[B] x 4)
+template <int A, int B>
+inline v8d spread_lanes(v4d v) { return __builtin_shufflevector(v, v, A, A, A, A, B, B, B, B); }
 
-// weights4(a) in lanes 0-3 and weights4(b) in lanes 4-7 (w), with the derivatives (dw).
-inline v8d weights8(double a, double b) {
+// weights4(a) in lanes 0-3 and weights4(b) in lanes 4-7 (w), with the derivatives (dw), for
+// t = (a, a, a, a, b, b, b, b).
+inline v8d weights8(v8d t) {
   constexpr v4d C0 = {1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0};
   constexpr v4d C1 = {-0.5, 0.0, 0.5, 0.0};
   constexpr v4d C2 = {0.5, -1.0, 0.5, 0.0};
   constexpr v4d C3 = {-1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0};
-  const v8d t = {a, a, a, a, b, b, b, b};
   return pair(C0, C0) + t * (pair(C1, C1) + t * (pair(C2, C2) + t * pair(C3, C3)));
 }
-inline void weights8(double a, double b, v8d& w, v8d& dw) {
+inline void weights8(v8d t, v8d& w, v8d& dw) {
   constexpr v4d C1 = {-0.5, 0.0, 0.5, 0.0};
   constexpr v4d D1 = {1.0, -2.0, 1.0, 0.0};
   constexpr v4d D2 = {-0.5, 1.5, -1.5, 0.5};
-  const v8d t = {a, a, a, a, b, b, b, b};
-  w = weights8(a, b);
+  w = weights8(t);
   dw = pair(C1, C1) + t * (pair(D1, D1) + t * pair(D2, D2));
 }
 
@@ -161,11 +163,32 @@ inline unsigned SplineGrid::cells4(const double* x, const double* y, int ix[4], 
   return good;
 }
 
-inline unsigned SplineGrid::stencil4(const double* x, const double* y, std::size_t off[4], double tx[4],
-                                     double ty[4]) const {
+inline unsigned SplineGrid::stencil4(const double* x, const double* y, std::size_t off[4], v4d& tx,
+                                     v4d& ty) const {
+  // cells4's computation with the results left in vectors: the offsets ix * np + iy as one
+  // 64-bit multiply-add, tx and ty in registers for the weights (no round trip through memory).
+  v4d sx = (load4(x) - x0_) * inv_dx_, sy = (load4(y) - y0_) * inv_dx_;
+  const double n = n_;
+  const double far = 1073741824.0 * n;
+  if (!all_lanes((sx >= 0) & (sx < n) & (sy >= 0) & (sy < n)) &&
+      all_lanes((sx > -far) & (sx < far) & (sy > -far) & (sy < far))) {
+    sx = fold4(sx, n);
+    sy = fold4(sy, n);
+  }
+  if (all_lanes((sx >= 0) & (sx < n) & (sy >= 0) & (sy < n))) {
+    const v4l jx = __builtin_convertvector(sx, v4l), jy = __builtin_convertvector(sy, v4l);
+    tx = sx - __builtin_convertvector(jx, v4d);
+    ty = sy - __builtin_convertvector(jy, v4d);
+    const v4l o = jx * static_cast<long long>(np_) + jy;
+    std::memcpy(off, &o, sizeof o);
+    return 0xFu;
+  }
   int ix[4], iy[4];
-  const unsigned good = cells4(x, y, ix, iy, tx, ty);
+  double ax[4], ay[4];
+  const unsigned good = cells4(x, y, ix, iy, ax, ay);
   for (int p = 0; p < 4; ++p) off[p] = static_cast<std::size_t>(ix[p]) * np_ + iy[p];
+  tx = load4(ax);
+  ty = load4(ay);
   return good;
 }
 
@@ -418,11 +441,12 @@ inline v4d transpose4_sums(const v4d v[4]) {
 
 // Two points' stencils side by side (point p in lanes 0-3, q in lanes 4-7): every lane does
 // the arithmetic of the 4-wide code (grad_terms), the same operations in the same order.
-inline void grad_terms2(const double* bp, const double* bq, std::size_t np, double txp, double typ,
-                        double txq, double tyq, v8d& px, v8d& py) {
+// tx, ty: the offsets of p in lanes 0-3 and of q in lanes 4-7.
+inline void grad_terms2(const double* bp, const double* bq, std::size_t np, v8d tx, v8d ty, v8d& px,
+                        v8d& py) {
   v8d wx, dwx, wy, dwy;
-  weights8(txp, txq, wx, dwx);
-  weights8(typ, tyq, wy, dwy);
+  weights8(tx, wx, dwx);
+  weights8(ty, wy, dwy);
   const v8d r0 = pair_load(bp, bq), r1 = pair_load(bp + np, bq + np);
   const v8d r2 = pair_load(bp + 2 * np, bq + 2 * np), r3 = pair_load(bp + 3 * np, bq + 3 * np);
   const v8d ax = lane_bcast<0>(dwx) * r0 + lane_bcast<1>(dwx) * r1 + lane_bcast<2>(dwx) * r2 + lane_bcast<3>(dwx) * r3;
@@ -468,12 +492,12 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
   for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
     const std::size_t k0 = static_cast<std::size_t>(blk) * 4;
     std::size_t off[4];
-    double tx[4], ty[4];
+    v4d tx, ty;
     const unsigned good = stencil4(x.data() + k0, y.data() + k0, off, tx, ty);
     if (good == 0xFu) {
       v8d px01, py01, px23, py23;
-      grad_terms2(gp + off[0], gp + off[1], np, tx[0], ty[0], tx[1], ty[1], px01, py01);
-      grad_terms2(gp + off[2], gp + off[3], np, tx[2], ty[2], tx[3], ty[3], px23, py23);
+      grad_terms2(gp + off[0], gp + off[1], np, spread_lanes<0, 1>(tx), spread_lanes<0, 1>(ty), px01, py01);
+      grad_terms2(gp + off[2], gp + off[3], np, spread_lanes<2, 3>(tx), spread_lanes<2, 3>(ty), px23, py23);
       const v8d g = pair_sums(px01, px23, py01, py23) * inv_dx;
       store4(gx.data() + k0, low(g));
       store4(gy.data() + k0, high(g));

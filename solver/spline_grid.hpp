@@ -84,8 +84,8 @@ class SplineGrid {
   // The stencils of the four points x[0..3], y[0..3] at once (SIMD when all four lie inside
   // the box, stencil() per point otherwise), with the same values stencil() gives. Bit p of
   // the result is set when point p is finite; off[p], tx[p], ty[p] are valid only then.
-  unsigned stencil4(const double* x, const double* y, std::size_t off[4], double tx[4],
-                    double ty[4]) const;
+  typedef double v4d __attribute__((vector_size(32)));
+  unsigned stencil4(const double* x, const double* y, std::size_t off[4], v4d& tx, v4d& ty) const;
 
   template <int F>
   void spread_impl(std::span<const double> x, std::span<const double> y, std::span<const double> m,
