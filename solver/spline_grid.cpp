@@ -135,8 +135,8 @@ bool SplineGrid::stencil(double x, double y, std::size_t& off, double& tx, doubl
   return true;
 }
 
-inline unsigned SplineGrid::cells4(const double* x, const double* y, int ix[4], int iy[4], double tx[4],
-                                   double ty[4]) const {
+inline unsigned SplineGrid::cells4(const double* x, const double* y, v4l& jx, v4l& jy, v4d& tx,
+                                   v4d& ty) const {
   v4d sx = (load4(x) - x0_) * inv_dx_, sy = (load4(y) - y0_) * inv_dx_;
   const double n = n_;
   const v4l inside = (sx >= 0) & (sx < n) & (sy >= 0) & (sy < n);
@@ -149,46 +149,31 @@ inline unsigned SplineGrid::cells4(const double* x, const double* y, int ix[4], 
     sy = fold4(sy, n);
   }
   if (all_lanes((sx >= 0) & (sx < n) & (sy >= 0) & (sy < n))) {
-    // As in locate(): truncation is floor for s >= 0.
-    const v4i jx = __builtin_convertvector(sx, v4i), jy = __builtin_convertvector(sy, v4i);
-    store4(tx, sx - __builtin_convertvector(jx, v4d));
-    store4(ty, sy - __builtin_convertvector(jy, v4d));
-    std::memcpy(ix, &jx, sizeof jx);
-    std::memcpy(iy, &jy, sizeof jy);
+    // As in locate(): truncation is floor for s >= 0. The results stay in registers.
+    jx = __builtin_convertvector(sx, v4l);
+    jy = __builtin_convertvector(sy, v4l);
+    tx = sx - __builtin_convertvector(jx, v4d);
+    ty = sy - __builtin_convertvector(jy, v4d);
     return 0xFu;
   }
   unsigned good = 0;
+  int ix[4] = {}, iy[4] = {};
+  double ax[4] = {}, ay[4] = {};
   for (int p = 0; p < 4; ++p)
-    if (cell(x[p], y[p], ix[p], iy[p], tx[p], ty[p])) good |= 1u << p;
+    if (cell(x[p], y[p], ix[p], iy[p], ax[p], ay[p])) good |= 1u << p;
+  jx = v4l{ix[0], ix[1], ix[2], ix[3]};
+  jy = v4l{iy[0], iy[1], iy[2], iy[3]};
+  tx = load4(ax);
+  ty = load4(ay);
   return good;
 }
 
 inline unsigned SplineGrid::stencil4(const double* x, const double* y, std::size_t off[4], v4d& tx,
                                      v4d& ty) const {
-  // cells4's computation with the results left in vectors: the offsets ix * np + iy as one
-  // 64-bit multiply-add, tx and ty in registers for the weights (no round trip through memory).
-  v4d sx = (load4(x) - x0_) * inv_dx_, sy = (load4(y) - y0_) * inv_dx_;
-  const double n = n_;
-  const double far = 1073741824.0 * n;
-  if (!all_lanes((sx >= 0) & (sx < n) & (sy >= 0) & (sy < n)) &&
-      all_lanes((sx > -far) & (sx < far) & (sy > -far) & (sy < far))) {
-    sx = fold4(sx, n);
-    sy = fold4(sy, n);
-  }
-  if (all_lanes((sx >= 0) & (sx < n) & (sy >= 0) & (sy < n))) {
-    const v4l jx = __builtin_convertvector(sx, v4l), jy = __builtin_convertvector(sy, v4l);
-    tx = sx - __builtin_convertvector(jx, v4d);
-    ty = sy - __builtin_convertvector(jy, v4d);
-    const v4l o = jx * static_cast<long long>(np_) + jy;
-    std::memcpy(off, &o, sizeof o);
-    return 0xFu;
-  }
-  int ix[4], iy[4];
-  double ax[4], ay[4];
-  const unsigned good = cells4(x, y, ix, iy, ax, ay);
-  for (int p = 0; p < 4; ++p) off[p] = static_cast<std::size_t>(ix[p]) * np_ + iy[p];
-  tx = load4(ax);
-  ty = load4(ay);
+  v4l jx, jy;
+  const unsigned good = cells4(x, y, jx, jy, tx, ty);
+  const v4l o = jx * static_cast<long long>(np_) + jy;  // ix * np + iy, one multiply-add
+  std::memcpy(off, &o, sizeof o);
   return good;
 }
 
@@ -265,15 +250,14 @@ struct SpreadWindow {
         store4(p + 4, high(rows[f][r]));
       }
   }
-  // Adds the point of cell (ix, iy) with offsets tx, ty and charges q (and qu, qv when F = 3).
-  void add(int ix, int iy, double tx, double ty, double q, double qu, double qv) {
+  // Adds the point of cell (ix, iy) with offsets tx, ty and charges q (and qu, qv when F = 3):
+  // its window w = ix sw + 4 floor(iy / 4) and lane r = iy mod 4.
+  void add(std::size_t w, int r, double tx, double ty, double q, double qu, double qv) {
     // Lane j of a window holds node 4 floor(iy/4) + j: the y weights go to lanes r..r+3,
     // r = iy mod 4, as the polynomial of CubicBSpline::weights4 with its coefficients moved
     // to those lanes (zero elsewhere): lane for lane the same arithmetic, and 0 outside.
-    const int r = iy & 3;
     const v8d wys = kCy[r][0] + ty * (kCy[r][1] + ty * (kCy[r][2] + ty * kCy[r][3]));
     const v4d wx = CubicBSpline::weights4(tx);
-    const std::size_t w = static_cast<std::size_t>(ix) * sw + static_cast<std::size_t>(iy & ~3);
     if (w != cur) {
       flush();
       cur = w;
@@ -342,17 +326,31 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
     const double* const pm = m.data();
     SpreadWindow<F> win(acc, sw);
     std::size_t k = k0;
+    const long long swl = static_cast<long long>(sw);
     for (; k + 4 <= k1; k += 4) {
-      int ix[4], iy[4];
-      double tx[4], ty[4];
-      const unsigned good = cells4(px + k, py + k, ix, iy, tx, ty);
+      v4l jx, jy;
+      v4d tx, ty;
+      const unsigned good = cells4(px + k, py + k, jx, jy, tx, ty);
+      // The windows (row ix, block 4 floor(iy / 4)) and lanes iy mod 4 of the four points.
+      const v4l wv = jx * swl + (jy & ~3LL), rv = jy & 3LL;
+      std::size_t w[4];
+      std::memcpy(w, &wv, sizeof w);
+      const v4d q = load4(pm + k) * scale;
+      v4d qu = q, qv = q;
+      if constexpr (F == 3) {
+        qu = q * load4(u + k);
+        qv = q * load4(v + k);
+      }
+      if (good == 0xFu) {
+        for (int p = 0; p < 4; ++p) win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
+        continue;
+      }
       for (int p = 0; p < 4; ++p) {
         if (!(good >> p & 1u)) {
           bad = true;
           continue;
         }
-        const double q = pm[k + p] * scale;
-        win.add(ix[p], iy[p], tx[p], ty[p], q, F == 3 ? q * u[k + p] : 0.0, F == 3 ? q * v[k + p] : 0.0);
+        win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
       }
     }
     for (; k < k1; ++k) {
@@ -363,7 +361,8 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
         continue;
       }
       const double q = pm[k] * scale;
-      win.add(ix, iy, tx, ty, q, F == 3 ? q * u[k] : 0.0, F == 3 ? q * v[k] : 0.0);
+      win.add(static_cast<std::size_t>(ix) * sw + static_cast<std::size_t>(iy & ~3), iy & 3, tx, ty, q,
+              F == 3 ? q * u[k] : 0.0, F == 3 ? q * v[k] : 0.0);
     }
     win.flush();
   }

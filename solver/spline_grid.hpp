@@ -78,13 +78,14 @@ class SplineGrid {
   bool stencil(double x, double y, std::size_t& off, double& tx, double& ty) const;
   // The same as node indices: the point's cell (ix, iy) in [0, n)^2 and the offsets.
   bool cell(double x, double y, int& ix, int& iy, double& tx, double& ty) const;
-  // cell() for the four points x[0..3], y[0..3] (bit p of the result: point p is finite).
-  unsigned cells4(const double* x, const double* y, int ix[4], int iy[4], double tx[4],
-                  double ty[4]) const;
+  // cell() for the four points x[0..3], y[0..3] as SIMD values (bit p of the result: point p
+  // is finite; its lanes are valid only then).
+  typedef double v4d __attribute__((vector_size(32)));
+  typedef long long v4l __attribute__((vector_size(32)));
+  unsigned cells4(const double* x, const double* y, v4l& ix, v4l& iy, v4d& tx, v4d& ty) const;
   // The stencils of the four points x[0..3], y[0..3] at once (SIMD when all four lie inside
   // the box, stencil() per point otherwise), with the same values stencil() gives. Bit p of
   // the result is set when point p is finite; off[p], tx[p], ty[p] are valid only then.
-  typedef double v4d __attribute__((vector_size(32)));
   unsigned stencil4(const double* x, const double* y, std::size_t off[4], v4d& tx, v4d& ty) const;
 
   template <int F>
