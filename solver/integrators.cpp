@@ -151,45 +151,51 @@ inline void rotate4(double* x, double* y, double* u, double* v, const double* gx
   store4(v, -k.s * U + k.c * V);
 }
 
-// The sweep of rotate_set, four particles at a time. The last n mod 4 go through rotate4 too,
-// padded with copies of the last particle, so every particle takes the same operations.
+// Particles [i0, i1) of the sweep of rotate_set, four at a time from i0. The last (i1 - i0) mod 4
+// go through rotate4 too, padded with copies of the last particle, so every particle takes the
+// same operations whatever the ranges. With Wrap, a range in which a particle crossed more than
+// a box is folded again by Physics::wrap (which leaves the others as they are).
 template <bool Kick, bool Wrap>
-void rotate_sweep(std::size_t n, double* px, double* py, double* pu, double* pv, const double* gx,
-                  const double* gy, const RotateCoeffs& k, const Physics* wrap) {
-  const auto blocks = static_cast<std::ptrdiff_t>(n / 4);
+void rotate_range(std::size_t i0, std::size_t i1, double* px, double* py, double* pu, double* pv,
+                  const double* gx, const double* gy, const RotateCoeffs& k, const Physics* wrap) {
   v4l far = {0, 0, 0, 0};
-#pragma omp parallel if (n >= kParallelMin)
-  {
-    v4l far_t = {0, 0, 0, 0};
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t b = 0; b < blocks; ++b) {
-      const std::size_t i = static_cast<std::size_t>(b) * 4;
-      rotate4<Kick, Wrap>(px + i, py + i, pu + i, pv + i, Kick ? gx + i : nullptr,
-                          Kick ? gy + i : nullptr, k, far_t);
-    }
-#pragma omp critical(kelvin_rotate_far)
-    far |= far_t;
-  }
-  if (const std::size_t i0 = static_cast<std::size_t>(blocks) * 4; i0 < n) {
+  std::size_t i = i0;
+  for (; i + 4 <= i1; i += 4)
+    rotate4<Kick, Wrap>(px + i, py + i, pu + i, pv + i, Kick ? gx + i : nullptr, Kick ? gy + i : nullptr,
+                        k, far);
+  if (i < i1) {
     double t[6][4];
     double* const src[6] = {px, py, pu, pv, const_cast<double*>(gx), const_cast<double*>(gy)};
     const int arrays = Kick ? 6 : 4;
     for (int a = 0; a < arrays; ++a)
-      for (std::size_t j = 0; j < 4; ++j) t[a][j] = src[a][std::min(i0 + j, n - 1)];
+      for (std::size_t j = 0; j < 4; ++j) t[a][j] = src[a][std::min(i + j, i1 - 1)];
     rotate4<Kick, Wrap>(t[0], t[1], t[2], t[3], t[4], t[5], k, far);
     for (int a = 0; a < 4; ++a)
-      for (std::size_t j = 0; i0 + j < n; ++j) src[a][i0 + j] = t[a][j];
+      for (std::size_t j = 0; i + j < i1; ++j) src[a][i + j] = t[a][j];
   }
   if constexpr (Wrap) {
     if (far[0] | far[1] | far[2] | far[3])
-      for (std::size_t i = 0; i < n; ++i) {
-        px[i] = wrap->wrap_x(px[i]);
-        py[i] = wrap->wrap_y(py[i]);
+      for (std::size_t j = i0; j < i1; ++j) {
+        px[j] = wrap->wrap_x(px[j]);
+        py[j] = wrap->wrap_y(py[j]);
       }
   }
 }
 
-void rotate_set(Particles& p, double tau, double f0, const Physics* wrap, const KickIn* kick = nullptr) {
+// The whole set, in ranges of 1024 shared among the threads.
+template <bool Kick, bool Wrap>
+void rotate_sweep(std::size_t n, double* px, double* py, double* pu, double* pv, const double* gx,
+                  const double* gy, const RotateCoeffs& k, const Physics* wrap) {
+  constexpr std::size_t kRange = 1024;
+  const auto ranges = static_cast<std::ptrdiff_t>((n + kRange - 1) / kRange);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::ptrdiff_t r = 0; r < ranges; ++r) {
+    const std::size_t i0 = static_cast<std::size_t>(r) * kRange;
+    rotate_range<Kick, Wrap>(i0, std::min(n, i0 + kRange), px, py, pu, pv, gx, gy, k, wrap);
+  }
+}
+
+RotateCoeffs rotate_coeffs(double tau, double f0, const Physics* wrap, const KickIn* kick) {
   const double th = f0 * tau;
   const double c = std::cos(th), s = std::sin(th);
   const double S = f0 != 0 ? s / f0 : tau;
@@ -201,6 +207,11 @@ void rotate_set(Particles& p, double tau, double f0, const Physics* wrap, const 
     k.x0 = wrap->x0;
     k.y0 = wrap->y0;
   }
+  return k;
+}
+
+void rotate_set(Particles& p, double tau, double f0, const Physics* wrap, const KickIn* kick = nullptr) {
+  const RotateCoeffs k = rotate_coeffs(tau, f0, wrap, kick);
   const std::size_t n = p.size();
   double *px = p.x.data(), *py = p.y.data(), *pu = p.u.data(), *pv = p.v.data();
   if (kick) {
@@ -210,6 +221,19 @@ void rotate_set(Particles& p, double tau, double f0, const Physics* wrap, const 
     if (wrap) rotate_sweep<false, true>(n, px, py, pu, pv, nullptr, nullptr, k, wrap);
     else rotate_sweep<false, false>(n, px, py, pu, pv, nullptr, nullptr, k, wrap);
   }
+}
+
+// rotate_set with the kick as the move of the field rebuild that follows (Model::update_moving):
+// false, and nothing moved, when the model cannot interleave the two.
+bool rotate_set_and_update(Particles& p, Model& model, double tau, double f0, const Physics* wrap,
+                           const KickIn& kick) {
+  const RotateCoeffs k = rotate_coeffs(tau, f0, wrap, &kick);
+  double *px = p.x.data(), *py = p.y.data(), *pu = p.u.data(), *pv = p.v.data();
+  const Model::MoveRange move = [&](std::size_t i0, std::size_t i1) {
+    if (wrap) rotate_range<true, true>(i0, i1, px, py, pu, pv, kick.gx, kick.gy, k, wrap);
+    else rotate_range<true, false>(i0, i1, px, py, pu, pv, kick.gx, kick.gy, k, wrap);
+  };
+  return model.update_moving(p, move);
 }
 
 void drift_set(Particles& p, double tau) {
@@ -272,13 +296,23 @@ void drift_rotate(System& s, double tau) {
 
 // K(tau_kick) then R(tau) in one sweep per set: the values of kick() followed by
 // drift_rotate(), without the explicit-Coriolis control (kick_set's other branch).
+//
+// When no sort is due, the massive particles' sweep rides along the field rebuild that follows
+// (Model::update_moving; HPM moves each range just before spreading it), so the field is current
+// afterwards. A due sort keeps the two apart: it reorders the particles between them.
 void kick_rotate(System& s, double tau_kick, double tau) {
   s.evaluate_gradients();
   const double a = tau_kick * s.phys.c0, f0 = s.phys.f0;
   const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
   const KickIn km{s.gx.data(), s.gy.data(), a}, kt{s.tgx.data(), s.tgy.data(), a};
-  rotate_set(*s.massive, tau, f0, wrap, &km);
   rotate_set(s.tracers->p, tau, f0, s.controls.wrap_tracers ? wrap : nullptr, &kt);
+  if (!s.sort_due && rotate_set_and_update(*s.massive, *s.model, tau, f0, wrap, km)) {
+    s.positions_changed();
+    s.field_current = true;
+    ++s.field_updates;
+    return;
+  }
+  rotate_set(*s.massive, tau, f0, wrap, &km);
   s.positions_changed();
 }
 

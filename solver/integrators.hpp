@@ -71,7 +71,9 @@ void kick(System& s, double tau);                 // K(tau); explicit Coriolis u
 void drift_rotate(System& s, double tau);         // R(tau); a pure drift under explicit_coriolis
 void drift(System& s, double tau);                // X <- X + tau u (Verlet)
 // K(tau_kick) then R(tau) in one sweep: the same values as kick() then drift_rotate(), without
-// the explicit-Coriolis control (the Strang step uses it when that control is off).
+// the explicit-Coriolis control (the Strang step uses it when that control is off). When the
+// model can (Model::update_moving, HPM) and no sort is due, the massive particles' sweep also
+// rebuilds the field on the way: the values of ensure_field() afterwards.
 void kick_rotate(System& s, double tau_kick, double tau);
 void kick_implicit_coriolis(System& s, double tau);  // u' = u - tau (c0 grad hbar + f0 J (u + u')/2)
 

@@ -5,6 +5,7 @@
 // implement it; the kick K(tau): u <- u - tau c0 grad hbar(X) is then method-independent.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -23,6 +24,19 @@ class Model {
   // Rebuild the depth field from the massive particles' positions (and masses). Must be called
   // after every change of positions before gradient/depth/potential_energy are used.
   virtual void update(const Particles& massive) = 0;
+
+  // A sub-flow's sweep over the massive particles [k0, k1) (see update_moving); it must not throw.
+  using MoveRange = std::function<void(std::size_t k0, std::size_t k1)>;
+
+  // move(0, n) then update(massive) in one pass when the method can interleave them (HPM, issue
+  // 5: each range is moved just before it is spread), with the same values; `move` is called on
+  // consecutive ranges covering every particle exactly once, possibly on several threads at
+  // once, and may change only its range's positions and velocities. False (the default, and
+  // nothing is moved) when the method cannot; the integrator then runs the two one after the other.
+  virtual bool update_moving(Particles& massive, const MoveRange& move) {
+    (void)massive, (void)move;
+    return false;
+  }
 
   // grad hbar at n points (x[i], y[i]); positions may be unwrapped (folded internally).
   virtual void gradient(std::span<const double> x, std::span<const double> y,

@@ -88,6 +88,8 @@ inline int fold(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
 // gathers this changes nothing in the results; for spreading the chunk count is then 1, which
 // depends only on the point count and the thread count (both part of the configuration).
 constexpr std::size_t kParallelMinPoints = 2048;
+// The spread's moved ranges (a multiple of 4): 256 points, 2 KiB per coordinate.
+constexpr std::size_t kMoveRange = 256;
 
 // Grid coordinate of x folded into [0, n): node index i = floor(s) and offset t = s - i.
 // False when x is not finite. The common case (a massive particle inside the box) is one
@@ -304,7 +306,7 @@ struct SpreadWindow {
 template <int F>
 void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> y,
                              std::span<const double> m, const double* u, const double* v,
-                             double scale, double* const out[]) {
+                             double scale, double* const out[], const MoveRange* move) {
   const std::size_t N = x.size();
   const std::size_t sw = static_cast<std::size_t>(4 * ((n_ - 1) / 4) + 8);
   const std::size_t as = static_cast<std::size_t>(np_) * sw;  // one accumulator, (n+3) rows
@@ -325,44 +327,49 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
     const double* const py = y.data();
     const double* const pm = m.data();
     SpreadWindow<F> win(acc, sw);
-    std::size_t k = k0;
     const long long swl = static_cast<long long>(sw);
-    for (; k + 4 <= k1; k += 4) {
-      v4l jx, jy;
-      v4d tx, ty;
-      const unsigned good = cells4(px + k, py + k, jx, jy, tx, ty);
-      // The windows (row ix, block 4 floor(iy / 4)) and lanes iy mod 4 of the four points.
-      const v4l wv = jx * swl + (jy & ~3LL), rv = jy & 3LL;
-      std::size_t w[4];
-      std::memcpy(w, &wv, sizeof w);
-      const v4d q = load4(pm + k) * scale;
-      v4d qu = q, qv = q;
-      if constexpr (F == 3) {
-        qu = q * load4(u + k);
-        qv = q * load4(v + k);
+    for (std::size_t k = k0; k < k1;) {
+      // The points of a range of kMoveRange are moved (when `move`) and then spread, while they
+      // are still in L1. The block boundaries of four are those of a spread without `move`.
+      const std::size_t e = move ? std::min(k1, k + kMoveRange) : k1;
+      if (move) (*move)(k, e);
+      for (; k + 4 <= e; k += 4) {
+        v4l jx, jy;
+        v4d tx, ty;
+        const unsigned good = cells4(px + k, py + k, jx, jy, tx, ty);
+        // The windows (row ix, block 4 floor(iy / 4)) and lanes iy mod 4 of the four points.
+        const v4l wv = jx * swl + (jy & ~3LL), rv = jy & 3LL;
+        std::size_t w[4];
+        std::memcpy(w, &wv, sizeof w);
+        const v4d q = load4(pm + k) * scale;
+        v4d qu = q, qv = q;
+        if constexpr (F == 3) {
+          qu = q * load4(u + k);
+          qv = q * load4(v + k);
+        }
+        if (good == 0xFu) {
+          for (int p = 0; p < 4; ++p) win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
+          continue;
+        }
+        for (int p = 0; p < 4; ++p) {
+          if (!(good >> p & 1u)) {
+            bad = true;
+            continue;
+          }
+          win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
+        }
       }
-      if (good == 0xFu) {
-        for (int p = 0; p < 4; ++p) win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
-        continue;
-      }
-      for (int p = 0; p < 4; ++p) {
-        if (!(good >> p & 1u)) {
+      for (; k < e; ++k) {
+        int ix, iy;
+        double tx, ty;
+        if (!cell(px[k], py[k], ix, iy, tx, ty)) {
           bad = true;
           continue;
         }
-        win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
+        const double q = pm[k] * scale;
+        win.add(static_cast<std::size_t>(ix) * sw + static_cast<std::size_t>(iy & ~3), iy & 3, tx, ty, q,
+                F == 3 ? q * u[k] : 0.0, F == 3 ? q * v[k] : 0.0);
       }
-    }
-    for (; k < k1; ++k) {
-      int ix, iy;
-      double tx, ty;
-      if (!cell(px[k], py[k], ix, iy, tx, ty)) {
-        bad = true;
-        continue;
-      }
-      const double q = pm[k] * scale;
-      win.add(static_cast<std::size_t>(ix) * sw + static_cast<std::size_t>(iy & ~3), iy & 3, tx, ty, q,
-              F == 3 ? q * u[k] : 0.0, F == 3 ? q * v[k] : 0.0);
     }
     win.flush();
   }
@@ -383,9 +390,10 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
 }
 
 void SplineGrid::spread(std::span<const double> x, std::span<const double> y,
-                        std::span<const double> m, double scale, std::span<double> out) {
+                        std::span<const double> m, double scale, std::span<double> out,
+                        const MoveRange* move) {
   double* const o[1] = {out.data()};
-  spread_impl<1>(x, y, m, nullptr, nullptr, scale, o);
+  spread_impl<1>(x, y, m, nullptr, nullptr, scale, o, move);
 }
 
 void SplineGrid::spread3(std::span<const double> x, std::span<const double> y,
@@ -393,7 +401,7 @@ void SplineGrid::spread3(std::span<const double> x, std::span<const double> y,
                          std::span<const double> v, double scale, std::span<double> out_h,
                          std::span<double> out_hu, std::span<double> out_hv) {
   double* const o[3] = {out_h.data(), out_hu.data(), out_hv.data()};
-  spread_impl<3>(x, y, m, u.data(), v.data(), scale, o);
+  spread_impl<3>(x, y, m, u.data(), v.data(), scale, o, nullptr);
 }
 
 // hbar(X_k) = sum_a sum_b g[ix+a][iy+b] wx[a] wy[b]: the four rows weighted by wx, then the

@@ -23,10 +23,16 @@
 // A non-finite position raises std::domain_error after the parallel loop (never inside it).
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
 namespace kelvin {
+
+// The optional move riding along a spread: called as move(k0, k1) on consecutive ranges that
+// cover the points exactly once, each just before the points k0..k1-1 are read (on the thread
+// that spreads them). It may change x[k] and y[k] of its range only.
+using MoveRange = std::function<void(std::size_t, std::size_t)>;
 
 // The optional kick riding along a gradient sweep: u[k] -= a gx[k], v[k] -= a gy[k].
 struct GridKick {
@@ -44,9 +50,11 @@ class SplineGrid {
   std::size_t padded_size() const { return static_cast<std::size_t>(np_) * np_; }
   double dx() const { return dx_; }
 
-  // out[i*n + j] = scale * sum_k m_k psi_ij(X_k)   (out has n^2 entries; overwritten).
+  // out[i*n + j] = scale * sum_k m_k psi_ij(X_k)   (out has n^2 entries; overwritten). With
+  // `move`, each range of points is moved just before it is spread (one pass over the points
+  // instead of two): the values of calling move(0, N) first.
   void spread(std::span<const double> x, std::span<const double> y, std::span<const double> m,
-              double scale, std::span<double> out);
+              double scale, std::span<double> out, const MoveRange* move = nullptr);
   // The PV diagnostics' three moments in one pass: scale * sum_k m_k (1, u_k, v_k) psi_ij(X_k).
   void spread3(std::span<const double> x, std::span<const double> y, std::span<const double> m,
                std::span<const double> u, std::span<const double> v, double scale,
@@ -90,7 +98,8 @@ class SplineGrid {
 
   template <int F>
   void spread_impl(std::span<const double> x, std::span<const double> y, std::span<const double> m,
-                   const double* u, const double* v, double scale, double* const out[]);
+                   const double* u, const double* v, double scale, double* const out[],
+                   const MoveRange* move);
 
   int n_, np_;
   double dx_, inv_dx_, x0_, y0_;

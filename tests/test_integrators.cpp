@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <random>
 
+#include "solver/hpm/hpm_model.hpp"
 #include "test_support.hpp"
 
 using namespace kelvin;
@@ -269,6 +270,47 @@ TEST(Integrators, KickRotateIsKickThenRotate) {
       ASSERT_EQ(pa->u[k], pb->u[k]) << k;
       ASSERT_EQ(pa->v[k], pb->v[k]) << k;
     }
+}
+
+// kick_rotate's massive sweep rides along the HPM spread (Model::update_moving): the positions,
+// velocities and the spread depth are bitwise those of rotating first and then rebuilding the
+// field. N = 47^2 is odd and above the spread's threading threshold (two chunks on two
+// threads, whose ranges end in a partial block of four), and some particles cross several
+// boxes in the step (the per-range Physics::wrap fallback).
+TEST(Integrators, RotationInsideTheSpreadIsRotationThenSpread) {
+  RunConfig c = small_two_vortex(47, 16);
+  Sim a(c), b(c);
+  ASSERT_EQ(a.model->name(), "hpm");
+  for (Sim* s : {&a, &b}) {
+    s->sys->ensure_field();
+    s->sys->evaluate_gradients();
+    for (std::size_t k : {std::size_t{3}, std::size_t{1104}, a.p.size() - 1}) {
+      s->p.u[k] = 3.7 * s->sys->phys.L / 0.01;
+      s->p.v[k] = -2.2 * s->sys->phys.L / 0.01;
+    }
+  }
+  for (int step = 0; step < 3; ++step) {
+    kick(*a.sys, 0.005);
+    drift_rotate(*a.sys, 0.01);
+    a.sys->ensure_field();
+    const long updates = b.sys->field_updates;
+    kick_rotate(*b.sys, 0.005, 0.01);
+    ASSERT_TRUE(b.sys->field_current) << "the field was not rebuilt along the sweep";
+    ASSERT_EQ(b.sys->field_updates, updates + 1);
+    const auto& ha = dynamic_cast<const HpmModel&>(*a.model).grid_depth();
+    const auto& hb = dynamic_cast<const HpmModel&>(*b.model).grid_depth();
+    for (std::size_t q = 0; q < ha.size(); ++q) ASSERT_EQ(ha[q], hb[q]) << "step " << step << " node " << q;
+    for (std::size_t k = 0; k < a.p.size(); ++k) {
+      ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
+      ASSERT_EQ(a.p.y[k], b.p.y[k]) << k;
+      ASSERT_EQ(a.p.u[k], b.p.u[k]) << k;
+      ASSERT_EQ(a.p.v[k], b.p.v[k]) << k;
+      ASSERT_GE(b.p.x[k], b.sys->phys.x0) << k;
+      ASSERT_LT(b.p.x[k], b.sys->phys.x0 + b.sys->phys.L) << k;
+    }
+    kick(*a.sys, 0.005);
+    kick(*b.sys, 0.005);
+  }
 }
 
 // The rotation's division-free wrap (one box at most) and its fallback for particles that cross

@@ -88,6 +88,14 @@ void HpmModel::update(const Particles& massive) {
   smooth();
 }
 
+// The sub-flow rides along the spread (SplineGrid::spread with a move): one pass over the
+// particles. The grid-gradient control has the same spread, so it fuses too.
+bool HpmModel::update_moving(Particles& massive, const MoveRange& move) {
+  grid_.spread(massive.x, massive.y, massive.m, 1.0 / (dx_ * dx_), h_, &move);
+  smooth();
+  return true;
+}
+
 // Step 4: grad hbar(x) = dx^-1 sum_ij g_ij (B'(sx - i) B(sy - j), B(sx - i) B'(sy - j)).
 void HpmModel::gradient(std::span<const double> x, std::span<const double> y,
                         std::span<double> gx, std::span<double> gy) const {

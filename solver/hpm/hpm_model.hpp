@@ -27,6 +27,7 @@ class HpmModel final : public Model {
   std::string name() const override { return "hpm"; }
 
   void update(const Particles& massive) override;
+  bool update_moving(Particles& massive, const MoveRange& move) override;
   void gradient(std::span<const double> x, std::span<const double> y,
                 std::span<double> gx, std::span<double> gy) const override;
   bool gradient_kick(std::span<const double> x, std::span<const double> y,
