@@ -333,10 +333,12 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
       // are still in L1. The block boundaries of four are those of a spread without `move`.
       const std::size_t e = move ? std::min(k1, k + kMoveRange) : k1;
       if (move) (*move)(k, e);
+      // The next block's cells are located while the current block is added (as in gradient).
+      v4l jx = {}, jy = {}, jxn = {}, jyn = {};
+      v4d tx = {}, ty = {}, txn = {}, tyn = {};
+      unsigned good = k + 4 <= e ? cells4(px + k, py + k, jx, jy, tx, ty) : 0u;
       for (; k + 4 <= e; k += 4) {
-        v4l jx, jy;
-        v4d tx, ty;
-        const unsigned good = cells4(px + k, py + k, jx, jy, tx, ty);
+        const unsigned goodn = k + 8 <= e ? cells4(px + k + 4, py + k + 4, jxn, jyn, txn, tyn) : 0u;
         // The windows (row ix, block 4 floor(iy / 4)) and lanes iy mod 4 of the four points.
         const v4l wv = jx * swl + (jy & ~3LL), rv = jy & 3LL;
         std::size_t w[4];
@@ -349,15 +351,20 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
         }
         if (good == 0xFu) {
           for (int p = 0; p < 4; ++p) win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
-          continue;
-        }
-        for (int p = 0; p < 4; ++p) {
-          if (!(good >> p & 1u)) {
-            bad = true;
-            continue;
+        } else {
+          for (int p = 0; p < 4; ++p) {
+            if (!(good >> p & 1u)) {
+              bad = true;
+              continue;
+            }
+            win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
           }
-          win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
         }
+        good = goodn;
+        jx = jxn;
+        jy = jyn;
+        tx = txn;
+        ty = tyn;
       }
       for (; k < e; ++k) {
         int ix, iy;
@@ -495,12 +502,8 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
   const double inv_dx = inv_dx_;
   const v4d nan4 = {NAN, NAN, NAN, NAN};
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad) if (N >= kParallelMinPoints)
-  for (std::ptrdiff_t blk = 0; blk < blocks; ++blk) {
-    const std::size_t k0 = static_cast<std::size_t>(blk) * 4;
-    std::size_t off[4];
-    v4d tx, ty;
-    const unsigned good = stencil4(x.data() + k0, y.data() + k0, off, tx, ty);
+  // One block of four points whose stencils are known.
+  auto block = [&](std::size_t k0, unsigned good, const std::size_t off[4], v4d tx, v4d ty) {
     if (good == 0xFu) {
       v8d px01, py01, px23, py23;
       grad_terms2(gp + off[0], gp + off[1], np, spread_lanes<0, 1>(tx), spread_lanes<0, 1>(ty), px01, py01);
@@ -512,12 +515,13 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
         store4(ku + k0, load4(ku + k0) - ka * low(g));
         store4(kv + k0, load4(kv + k0) - ka * high(g));
       }
-      continue;
+      return true;
     }
     v4d px[4], py[4];
+    bool ok = true;
     for (int p = 0; p < 4; ++p) {
       if (!(good >> p & 1u)) {
-        bad = true;
+        ok = false;
         px[p] = py[p] = nan4;
         continue;
       }
@@ -531,6 +535,30 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
     if (ku) {
       store4(ku + k0, load4(ku + k0) - ka * sx);
       store4(kv + k0, load4(kv + k0) - ka * sy);
+    }
+    return ok;
+  };
+  // Each thread takes a contiguous range of blocks and locates the next block's points while
+  // it finishes the current one (the stencils of block b + 1 do not wait for block b's sums).
+#pragma omp parallel reduction(|| : bad) if (N >= kParallelMinPoints)
+  {
+#ifdef _OPENMP
+    const auto T = static_cast<std::ptrdiff_t>(omp_get_num_threads()), t = static_cast<std::ptrdiff_t>(omp_get_thread_num());
+#else
+    const std::ptrdiff_t T = 1, t = 0;
+#endif
+    const std::ptrdiff_t b0 = blocks * t / T, b1 = blocks * (t + 1) / T;
+    std::size_t off[4], offn[4] = {};
+    v4d tx, ty, txn = {}, tyn = {};
+    unsigned good = b0 < b1 ? stencil4(x.data() + 4 * b0, y.data() + 4 * b0, off, tx, ty) : 0u;
+    for (std::ptrdiff_t blk = b0; blk < b1; ++blk) {
+      const std::size_t k0 = static_cast<std::size_t>(blk) * 4;
+      const unsigned goodn = blk + 1 < b1 ? stencil4(x.data() + k0 + 4, y.data() + k0 + 4, offn, txn, tyn) : 0u;
+      if (!block(k0, good, off, tx, ty)) bad = true;
+      good = goodn;
+      std::memcpy(off, offn, sizeof off);
+      tx = txn;
+      ty = tyn;
     }
   }
   for (std::size_t k = static_cast<std::size_t>(blocks) * 4; k < N; ++k) {
