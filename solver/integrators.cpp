@@ -95,33 +95,34 @@ void kick_set(Particles& p, const std::vector<double>& gx, const std::vector<dou
 // C = (1 - c) / f0 = 2 sin^2(f0 tau / 2) / f0 (no cancellation; both -> tau, 0 as f0 -> 0).
 // With `kick` (gradients gx, gy and a = tau_kick c0) the velocities first take the kick
 // u - a g, the same values as kick_set before a separate rotation, one sweep fewer.
-// With `wrap` the new positions are folded into the box in the same pass (see fold_once).
+// With `wrap` the new positions are folded into the box in the same pass (see fold_once8).
 struct KickIn {
   const double* gx;
   const double* gy;
   double a;
 };
 
+// Eight doubles as one SIMD value (one AVX-512 register, two AVX ones otherwise), loaded and
+// stored unaligned through a vector type of doubles (aliasing doubles only).
+constexpr std::size_t kW = 8;
+typedef double v8d __attribute__((vector_size(64)));
+typedef long long v8l __attribute__((vector_size(64)));
+typedef double v8du __attribute__((vector_size(64), aligned(8)));
+inline v8d load8(const double* p) { return *reinterpret_cast<const v8du*>(p); }
+inline void store8(double* p, v8d v) { *reinterpret_cast<v8du*>(p) = v; }
+
 // Physics::wrap for coordinates at most one box outside: x - L k with k = floor(d / L) in
 // {-1, 0, 1}, d = x - x0, which for d in [-L, 2L) is k = (d >= L) - (d < 0) exactly (fl(d/L)
-// crosses an integer exactly where d/L does there), without the division. Four coordinates at
+// crosses an integer exactly where d/L does there), without the division. Eight coordinates at
 // once as SIMD values (GCC's vectoriser does not turn the scalar form into selects).
 // `far` gets lanes set where d lies outside that range (a particle that crossed more than a box
-// in one step, or NaN); the caller then folds the whole set with Physics::wrap.
-typedef double v4d __attribute__((vector_size(32)));
-typedef long long v4l __attribute__((vector_size(32)));
-inline v4d load4(const double* p) {
-  v4d r;
-  std::memcpy(&r, p, sizeof r);
-  return r;
-}
-inline void store4(double* p, v4d v) { std::memcpy(p, &v, sizeof v); }
+// in one step, or NaN); the caller then folds its range again with Physics::wrap.
 
-inline v4d fold_once4(v4d x, double x0, double L, v4l& far) {
-  const v4d d = x - x0;
+inline v8d fold_once8(v8d x, double x0, double L, v8l& far) {
+  const v8d d = x - x0;
   far |= ~((d >= -L) & (d < 2 * L));
-  const v4d one = {1.0, 1.0, 1.0, 1.0}, zero = {0.0, 0.0, 0.0, 0.0};
-  const v4d k = ((d >= L) ? one : zero) - ((d < 0) ? one : zero);
+  const v8d one = v8d{} + 1.0, zero = v8d{};
+  const v8d k = ((d >= L) ? one : zero) - ((d < 0) ? one : zero);
   return x - L * k;
 }
 
@@ -130,51 +131,53 @@ struct RotateCoeffs {
   double L, x0, y0;      // the box, when wrapping
 };
 
-// Four particles of the sweep: kick (when Kick), drift-rotate, fold (when Wrap).
+// Eight particles of the sweep: kick (when Kick), drift-rotate, fold (when Wrap).
 template <bool Kick, bool Wrap>
-inline void rotate4(double* x, double* y, double* u, double* v, const double* gx, const double* gy,
-                    const RotateCoeffs& k, v4l& far) {
-  v4d U = load4(u), V = load4(v);
+inline void rotate8(double* x, double* y, double* u, double* v, const double* gx, const double* gy,
+                    const RotateCoeffs& k, v8l& far) {
+  v8d U = load8(u), V = load8(v);
   if constexpr (Kick) {
-    U -= k.a * load4(gx);
-    V -= k.a * load4(gy);
+    U -= k.a * load8(gx);
+    V -= k.a * load8(gy);
   }
-  const v4d X = load4(x) + (k.S * U + k.C * V), Y = load4(y) + (-k.C * U + k.S * V);
+  const v8d X = load8(x) + (k.S * U + k.C * V), Y = load8(y) + (-k.C * U + k.S * V);
   if constexpr (Wrap) {
-    store4(x, fold_once4(X, k.x0, k.L, far));
-    store4(y, fold_once4(Y, k.y0, k.L, far));
+    store8(x, fold_once8(X, k.x0, k.L, far));
+    store8(y, fold_once8(Y, k.y0, k.L, far));
   } else {
-    store4(x, X);
-    store4(y, Y);
+    store8(x, X);
+    store8(y, Y);
   }
-  store4(u, k.c * U + k.s * V);
-  store4(v, -k.s * U + k.c * V);
+  store8(u, k.c * U + k.s * V);
+  store8(v, -k.s * U + k.c * V);
 }
 
-// Particles [i0, i1) of the sweep of rotate_set, four at a time from i0. The last (i1 - i0) mod 4
-// go through rotate4 too, padded with copies of the last particle, so every particle takes the
+// Particles [i0, i1) of the sweep of rotate_set, eight at a time from i0. The last (i1 - i0) mod 8
+// go through rotate8 too, padded with copies of the last particle, so every particle takes the
 // same operations whatever the ranges. With Wrap, a range in which a particle crossed more than
 // a box is folded again by Physics::wrap (which leaves the others as they are).
 template <bool Kick, bool Wrap>
 void rotate_range(std::size_t i0, std::size_t i1, double* px, double* py, double* pu, double* pv,
                   const double* gx, const double* gy, const RotateCoeffs& k, const Physics* wrap) {
-  v4l far = {0, 0, 0, 0};
+  v8l far = {};
   std::size_t i = i0;
-  for (; i + 4 <= i1; i += 4)
-    rotate4<Kick, Wrap>(px + i, py + i, pu + i, pv + i, Kick ? gx + i : nullptr, Kick ? gy + i : nullptr,
+  for (; i + kW <= i1; i += kW)
+    rotate8<Kick, Wrap>(px + i, py + i, pu + i, pv + i, Kick ? gx + i : nullptr, Kick ? gy + i : nullptr,
                         k, far);
   if (i < i1) {
-    double t[6][4];
+    double t[6][kW];
     double* const src[6] = {px, py, pu, pv, const_cast<double*>(gx), const_cast<double*>(gy)};
     const int arrays = Kick ? 6 : 4;
     for (int a = 0; a < arrays; ++a)
-      for (std::size_t j = 0; j < 4; ++j) t[a][j] = src[a][std::min(i + j, i1 - 1)];
-    rotate4<Kick, Wrap>(t[0], t[1], t[2], t[3], t[4], t[5], k, far);
+      for (std::size_t j = 0; j < kW; ++j) t[a][j] = src[a][std::min(i + j, i1 - 1)];
+    rotate8<Kick, Wrap>(t[0], t[1], t[2], t[3], t[4], t[5], k, far);
     for (int a = 0; a < 4; ++a)
       for (std::size_t j = 0; i + j < i1; ++j) src[a][i + j] = t[a][j];
   }
   if constexpr (Wrap) {
-    if (far[0] | far[1] | far[2] | far[3])
+    long long any = 0;
+    for (std::size_t j = 0; j < kW; ++j) any |= far[j];
+    if (any)
       for (std::size_t j = i0; j < i1; ++j) {
         px[j] = wrap->wrap_x(px[j]);
         py[j] = wrap->wrap_y(py[j]);
