@@ -232,6 +232,15 @@ constexpr v8d kCy[4][4] = {
      {0, 0, 0, 0.5, -1.0, 0.5, 0.0, 0},
      {0, 0, 0, -1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0}}};
 
+// kPlace[h][r]: the shuffle of lanes 4h..4h+3 of a pair to lanes r..r+3 of a window, lane 8
+// (the first of a zero vector) everywhere else.
+typedef long long v8l __attribute__((vector_size(64)));
+constexpr v8l kPlace[2][4] = {{{0, 1, 2, 3, 8, 8, 8, 8}, {8, 0, 1, 2, 3, 8, 8, 8}, {8, 8, 0, 1, 2, 3, 8, 8}, {8, 8, 8, 0, 1, 2, 3, 8}},
+                              {{4, 5, 6, 7, 8, 8, 8, 8}, {8, 4, 5, 6, 7, 8, 8, 8}, {8, 8, 4, 5, 6, 7, 8, 8}, {8, 8, 8, 4, 5, 6, 7, 8}}};
+// Lane A of v in all eight lanes.
+template <int A>
+inline v8d lane_all(v8d v) { return __builtin_shufflevector(v, v, A, A, A, A, A, A, A, A); }
+
 template <int F>
 struct SpreadWindow {
   static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
@@ -252,6 +261,29 @@ struct SpreadWindow {
         store4(p + 4, high(rows[f][r]));
       }
   }
+  // Stores the current window and loads window w, when they differ.
+  void move_to(std::size_t w) {
+    if (w == cur) return;
+    flush();
+    cur = w;
+    for (int f = 0; f < F; ++f)
+      for (int r = 0; r < 4; ++r) {
+        const double* p = acc[f] + w + static_cast<std::size_t>(r) * sw;
+        rows[f][r] = pair_load(p, p + 4);
+      }
+  }
+  // F = 1, the point in lanes H..H+3 of a pair: qwx = q weights4(tx) and wy = weights4(ty),
+  // computed for the two points of the pair at once (weights8). Its y weights are moved to
+  // lanes r..r+3 of window w, zeros elsewhere (kPlace): the values add() would add.
+  template <int H>
+  void add1(std::size_t w, int r, v8d qwx, v8d wy) {
+    const v8d wys = __builtin_shuffle(wy, v8d{}, kPlace[H / 4][r]);
+    move_to(w);
+    rows[0][0] += lane_all<H + 0>(qwx) * wys;
+    rows[0][1] += lane_all<H + 1>(qwx) * wys;
+    rows[0][2] += lane_all<H + 2>(qwx) * wys;
+    rows[0][3] += lane_all<H + 3>(qwx) * wys;
+  }
   // Adds the point of cell (ix, iy) with offsets tx, ty and charges q (and qu, qv when F = 3):
   // its window w = ix sw + 4 floor(iy / 4) and lane r = iy mod 4.
   void add(std::size_t w, int r, double tx, double ty, double q, double qu, double qv) {
@@ -260,15 +292,7 @@ struct SpreadWindow {
     // to those lanes (zero elsewhere): lane for lane the same arithmetic, and 0 outside.
     const v8d wys = kCy[r][0] + ty * (kCy[r][1] + ty * (kCy[r][2] + ty * kCy[r][3]));
     const v4d wx = CubicBSpline::weights4(tx);
-    if (w != cur) {
-      flush();
-      cur = w;
-      for (int f = 0; f < F; ++f)
-        for (int r = 0; r < 4; ++r) {
-          const double* p = acc[f] + w + static_cast<std::size_t>(r) * sw;
-          rows[f][r] = pair_load(p, p + 4);
-        }
-    }
+    move_to(w);
     if constexpr (F == 1) {
       (void)qu;
       (void)qv;
@@ -349,7 +373,15 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
           qu = q * load4(u + k);
           qv = q * load4(v + k);
         }
-        if (good == 0xFu) {
+        if (good == 0xFu && F == 1) {
+          const v8d wx01 = weights8(spread_lanes<0, 1>(tx)) * spread_lanes<0, 1>(q);
+          const v8d wx23 = weights8(spread_lanes<2, 3>(tx)) * spread_lanes<2, 3>(q);
+          const v8d wy01 = weights8(spread_lanes<0, 1>(ty)), wy23 = weights8(spread_lanes<2, 3>(ty));
+          win.template add1<0>(w[0], static_cast<int>(rv[0]), wx01, wy01);
+          win.template add1<4>(w[1], static_cast<int>(rv[1]), wx01, wy01);
+          win.template add1<0>(w[2], static_cast<int>(rv[2]), wx23, wy23);
+          win.template add1<4>(w[3], static_cast<int>(rv[3]), wx23, wy23);
+        } else if (good == 0xFu) {
           for (int p = 0; p < 4; ++p) win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
         } else {
           for (int p = 0; p < 4; ++p) {
