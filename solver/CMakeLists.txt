@@ -3,6 +3,8 @@
 # kelvin_main.cpp, is built at the top level because it also links the study framework.
 add_library(kelvin_solver
   spline_grid.cpp
+  spline_spread.cpp
+  spline_gather.cpp
   threads.cpp
   hpm/hpm_model.cpp
   sph/cell_list.cpp

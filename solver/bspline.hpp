@@ -43,7 +43,7 @@ struct CubicBSpline {
   }
 
   // The same four weights as one polynomial in t per node, evaluated by Horner's rule on all
-  // four nodes at once (the spread/gather kernels of spline_grid.cpp):
+  // four nodes at once (the spread/gather kernels of spline_spread.cpp, spline_gather.cpp):
   //   w_j(t) = C0_j + t (C1_j + t (C2_j + t C3_j)),  dw_j(t) = C1_j + t (2 C2_j + t 3 C3_j),
   // from expanding the four pieces above: w0 = (1-t)^3/6, w1 = 2/3 - t^2 + t^3/2,
   // w2 = 1/6 + t/2 + t^2/2 - t^3/2, w3 = t^3/6. The columns of C1..C3 sum to zero and C0's to

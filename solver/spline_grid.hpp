@@ -9,11 +9,13 @@
 // contiguous and unfolded; fold_padded / fill_padded convert to and from the n^2 layout.
 //
 // Speed (issue 5): the four weights of a direction are one 4-wide SIMD polynomial
-// (CubicBSpline::weights4); a stencil row is one 4-wide load or store. The gradient takes four
-// points at a time (cells4, two points per 8-wide vector, one transposed reduction); spreading
-// keeps a window of 4 x 8 nodes in registers (spread_impl). Every point and node still gets the
-// arithmetic of the one-point-at-a-time loops, in the same order. Spreading, gathering and
-// interpolating run on OpenMP threads when the build has OpenMP:
+// (CubicBSpline::weights4), two points' weights one 8-wide one; a stencil row is one 4-wide load
+// or store. Points are located four at a time (cells4), the next four while the current ones
+// are finished. The gradient (spline_gather.cpp) takes two points per 8-wide vector and one
+// transposed reduction for four; spreading (spline_spread.cpp) keeps a window of 4 x 8 nodes in
+// registers and can move each range of points just before spreading it (MoveRange). Every
+// point and node still gets the arithmetic of the one-point-at-a-time loops, in the same order.
+// Spreading, gathering and interpolating run on OpenMP threads when the build has OpenMP:
 //   - gathers: every point is computed by one thread, so results do not depend on the thread
 //     count at all;
 //   - spreading: the points are cut into as many contiguous chunks as there are threads

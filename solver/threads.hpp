@@ -1,5 +1,5 @@
 #pragma once
-// The OpenMP thread count of the solver loops (spline_grid.cpp, integrators.cpp, SPH).
+// The OpenMP thread count of the solver loops (spline_spread.cpp, spline_gather.cpp, integrators.cpp, SPH).
 //
 // kelvin runs on ONE thread unless asked for more (`--threads N` on the command line, or the
 // OMP_NUM_THREADS environment variable): results are bitwise reproducible for a given thread

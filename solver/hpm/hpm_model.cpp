@@ -49,7 +49,7 @@ double HpmModel::smoothing_symbol(int mx, int my) const {
   return 1.0 / (1.0 + alpha_ * alpha_ * k2);
 }
 
-// Step 1: h_ij = dx^-2 sum_k m_k psi_ij(X_k) (spline_grid.cpp, chunked over threads).
+// Step 1: h_ij = dx^-2 sum_k m_k psi_ij(X_k) (spline_spread.cpp, chunked over threads).
 void HpmModel::spread(const Particles& p) { grid_.spread(p.x, p.y, p.m, 1.0 / (dx_ * dx_), h_); }
 
 // Step 2: g = S h in Fourier space; the symbol carries the 1/n^2 of the FFT round trip.

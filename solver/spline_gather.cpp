@@ -1,0 +1,216 @@
+// Gathering from the periodic cubic B-spline grid (paper section 5, METHOD 2): interpolation
+// and the analytic gradient, four points at a time. See spline_grid.hpp.
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "solver/spline_grid.hpp"
+#include "solver/spline_kernels.hpp"
+
+namespace kelvin {
+
+using namespace spline_detail;
+
+// hbar(X_k) = sum_a sum_b g[ix+a][iy+b] wx[a] wy[b]: the four rows weighted by wx, then the
+// 4-vector dotted with wy.
+void SplineGrid::interpolate(const double* gp, std::span<const double> x,
+                             std::span<const double> y, std::span<double> out) const {
+  const auto N = static_cast<std::ptrdiff_t>(x.size());
+  const std::size_t np = static_cast<std::size_t>(np_);
+  bool bad = false;
+#pragma omp parallel for schedule(static) reduction(|| : bad) if (x.size() >= kParallelMinPoints)
+  for (std::ptrdiff_t k = 0; k < N; ++k) {
+    std::size_t off;
+    double tx, ty;
+    if (!stencil(x[k], y[k], off, tx, ty)) {
+      bad = true;
+      out[k] = NAN;
+      continue;
+    }
+    const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
+    const double* base = gp + off;
+    const v4d r = wx[0] * load4(base) + wx[1] * load4(base + np) + wx[2] * load4(base + 2 * np) +
+                  wx[3] * load4(base + 3 * np);
+    out[k] = hsum(r * wy);
+  }
+  if (bad) throw_non_finite();
+}
+
+// grad hbar(X_k) = dx^-1 sum_ab g[ix+a][iy+b] (B'(.)_a B(.)_b, B(.)_a B'(.)_b).
+// Per point: the rows combined with the x weights, ax = sum_a B'_a row_a, ay = sum_a B_a row_a,
+// then the products px = ax * B(.)_b and py = ay * B'(.)_b, whose horizontal sums are gx, gy.
+// The sums are done for four points at once (transpose4_sums), in the same order as hsum.
+namespace {
+
+struct GradTerms {
+  v4d px, py;
+};
+
+// The four sums (v0 + v1) + (v2 + v3) of v[0..3] as one vector, each summed like hsum.
+inline v4d transpose4_sums(const v4d v[4]) {
+  const v4d a = __builtin_shufflevector(v[0], v[1], 0, 4, 2, 6) + __builtin_shufflevector(v[0], v[1], 1, 5, 3, 7);
+  const v4d b = __builtin_shufflevector(v[2], v[3], 0, 4, 2, 6) + __builtin_shufflevector(v[2], v[3], 1, 5, 3, 7);
+  return __builtin_shufflevector(a, b, 0, 1, 4, 5) + __builtin_shufflevector(a, b, 2, 3, 6, 7);
+}
+
+// Two points' stencils side by side (point p in lanes 0-3, q in lanes 4-7): every lane does
+// the arithmetic of the 4-wide code (grad_terms), the same operations in the same order.
+// tx, ty: the offsets of p in lanes 0-3 and of q in lanes 4-7.
+inline void grad_terms2(const double* bp, const double* bq, std::size_t np, v8d tx, v8d ty, v8d& px,
+                        v8d& py) {
+  v8d wx, dwx, wy, dwy;
+  weights8(tx, wx, dwx);
+  weights8(ty, wy, dwy);
+  const v8d r0 = pair_load(bp, bq), r1 = pair_load(bp + np, bq + np);
+  const v8d r2 = pair_load(bp + 2 * np, bq + 2 * np), r3 = pair_load(bp + 3 * np, bq + 3 * np);
+  const v8d ax = lane_bcast<0>(dwx) * r0 + lane_bcast<1>(dwx) * r1 + lane_bcast<2>(dwx) * r2 + lane_bcast<3>(dwx) * r3;
+  const v8d ay = lane_bcast<0>(wx) * r0 + lane_bcast<1>(wx) * r1 + lane_bcast<2>(wx) * r2 + lane_bcast<3>(wx) * r3;
+  px = ax * wy;
+  py = ay * dwy;
+}
+
+// (gx0..3, gy0..3): the sums (v0 + v1) + (v2 + v3) of the four points' px and py, as hsum.
+inline v8d pair_sums(v8d px01, v8d px23, v8d py01, v8d py23) {
+  const v8d ex = __builtin_shufflevector(px01, px23, 0, 2, 4, 6, 8, 10, 12, 14) +
+                 __builtin_shufflevector(px01, px23, 1, 3, 5, 7, 9, 11, 13, 15);
+  const v8d ey = __builtin_shufflevector(py01, py23, 0, 2, 4, 6, 8, 10, 12, 14) +
+                 __builtin_shufflevector(py01, py23, 1, 3, 5, 7, 9, 11, 13, 15);
+  return __builtin_shufflevector(ex, ey, 0, 2, 4, 6, 8, 10, 12, 14) +
+         __builtin_shufflevector(ex, ey, 1, 3, 5, 7, 9, 11, 13, 15);
+}
+
+inline GradTerms grad_terms(const double* base, std::size_t np, double tx, double ty) {
+  v4d wx, dwx, wy, dwy;
+  CubicBSpline::weights4(tx, wx, dwx);
+  CubicBSpline::weights4(ty, wy, dwy);
+  const v4d r0 = load4(base), r1 = load4(base + np), r2 = load4(base + 2 * np), r3 = load4(base + 3 * np);
+  const v4d ax = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
+  const v4d ay = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
+  return {ax * wy, ay * dwy};
+}
+
+}  // namespace
+
+void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span<const double> y,
+                          std::span<double> gx, std::span<double> gy, GridKick kick) const {
+  double* const ku = kick.u;
+  double* const kv = kick.v;
+  const double ka = kick.a;
+  const std::size_t N = x.size();
+  const auto blocks = static_cast<std::ptrdiff_t>(N / 4);
+  const std::size_t np = static_cast<std::size_t>(np_);
+  const double inv_dx = inv_dx_;
+  const v4d nan4 = {NAN, NAN, NAN, NAN};
+  bool bad = false;
+  // One block of four points whose stencils are known.
+  auto block = [&](std::size_t k0, unsigned good, const std::size_t off[4], v4d tx, v4d ty) {
+    if (good == 0xFu) {
+      v8d px01, py01, px23, py23;
+      grad_terms2(gp + off[0], gp + off[1], np, spread_lanes<0, 1>(tx), spread_lanes<0, 1>(ty), px01, py01);
+      grad_terms2(gp + off[2], gp + off[3], np, spread_lanes<2, 3>(tx), spread_lanes<2, 3>(ty), px23, py23);
+      const v8d g = pair_sums(px01, px23, py01, py23) * inv_dx;
+      store4(gx.data() + k0, low(g));
+      store4(gy.data() + k0, high(g));
+      if (ku) {
+        store4(ku + k0, load4(ku + k0) - ka * low(g));
+        store4(kv + k0, load4(kv + k0) - ka * high(g));
+      }
+      return true;
+    }
+    v4d px[4], py[4];
+    bool ok = true;
+    for (int p = 0; p < 4; ++p) {
+      if (!(good >> p & 1u)) {
+        ok = false;
+        px[p] = py[p] = nan4;
+        continue;
+      }
+      const GradTerms t = grad_terms(gp + off[p], np, tx[p], ty[p]);
+      px[p] = t.px;
+      py[p] = t.py;
+    }
+    const v4d sx = transpose4_sums(px) * inv_dx, sy = transpose4_sums(py) * inv_dx;
+    store4(gx.data() + k0, sx);
+    store4(gy.data() + k0, sy);
+    if (ku) {
+      store4(ku + k0, load4(ku + k0) - ka * sx);
+      store4(kv + k0, load4(kv + k0) - ka * sy);
+    }
+    return ok;
+  };
+  // Each thread takes a contiguous range of blocks and locates the next block's points while
+  // it finishes the current one (the stencils of block b + 1 do not wait for block b's sums).
+#pragma omp parallel reduction(|| : bad) if (N >= kParallelMinPoints)
+  {
+#ifdef _OPENMP
+    const auto T = static_cast<std::ptrdiff_t>(omp_get_num_threads()), t = static_cast<std::ptrdiff_t>(omp_get_thread_num());
+#else
+    const std::ptrdiff_t T = 1, t = 0;
+#endif
+    const std::ptrdiff_t b0 = blocks * t / T, b1 = blocks * (t + 1) / T;
+    std::size_t off[4], offn[4] = {};
+    v4d tx, ty, txn = {}, tyn = {};
+    unsigned good = b0 < b1 ? stencil4(x.data() + 4 * b0, y.data() + 4 * b0, off, tx, ty) : 0u;
+    for (std::ptrdiff_t blk = b0; blk < b1; ++blk) {
+      const std::size_t k0 = static_cast<std::size_t>(blk) * 4;
+      const unsigned goodn = blk + 1 < b1 ? stencil4(x.data() + k0 + 4, y.data() + k0 + 4, offn, txn, tyn) : 0u;
+      if (!block(k0, good, off, tx, ty)) bad = true;
+      good = goodn;
+      std::memcpy(off, offn, sizeof off);
+      tx = txn;
+      ty = tyn;
+    }
+  }
+  for (std::size_t k = static_cast<std::size_t>(blocks) * 4; k < N; ++k) {
+    std::size_t off;
+    double tx, ty;
+    if (!stencil(x[k], y[k], off, tx, ty)) {
+      bad = true;
+      gx[k] = gy[k] = NAN;
+      continue;
+    }
+    const GradTerms t = grad_terms(gp + off, np, tx, ty);
+    double sx, sy;
+    hsum2(t.px, t.py, sx, sy);
+    gx[k] = sx * inv_dx;
+    gy[k] = sy * inv_dx;
+    if (ku) {
+      ku[k] -= ka * gx[k];
+      kv[k] -= ka * gy[k];
+    }
+  }
+  if (bad) throw_non_finite();
+}
+
+void SplineGrid::interpolate2(const double* ap, const double* bp, std::span<const double> x,
+                              std::span<const double> y, std::span<double> a,
+                              std::span<double> b) const {
+  const auto N = static_cast<std::ptrdiff_t>(x.size());
+  const std::size_t np = static_cast<std::size_t>(np_);
+  bool bad = false;
+#pragma omp parallel for schedule(static) reduction(|| : bad) if (x.size() >= kParallelMinPoints)
+  for (std::ptrdiff_t k = 0; k < N; ++k) {
+    std::size_t off;
+    double tx, ty;
+    if (!stencil(x[k], y[k], off, tx, ty)) {
+      bad = true;
+      a[k] = b[k] = NAN;
+      continue;
+    }
+    const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
+    v4d ra = wx[0] * load4(ap + off), rb = wx[0] * load4(bp + off);
+    for (int i = 1; i < 4; ++i) {
+      ra += wx[i] * load4(ap + off + i * np);
+      rb += wx[i] * load4(bp + off + i * np);
+    }
+    hsum2(ra * wy, rb * wy, a[k], b[k]);
+  }
+  if (bad) throw_non_finite();
+}
+
+}  // namespace kelvin

@@ -1,0 +1,265 @@
+// Spreading onto the periodic cubic B-spline grid (eq. 5.1 and the PV moments; paper section 5,
+// METHOD 2): per-chunk accumulators and the register window. See spline_grid.hpp.
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "solver/spline_grid.hpp"
+#include "solver/spline_kernels.hpp"
+
+namespace kelvin {
+
+using namespace spline_detail;
+
+namespace {
+
+int chunk_count(std::size_t points) {
+#ifdef _OPENMP
+  if (points >= kParallelMinPoints) return std::max(1, omp_get_max_threads());
+#endif
+  (void)points;
+  return 1;
+}
+
+}  // namespace
+
+namespace {
+
+// The register window of spread_impl (see there): F fields, 4 rows of 8 nodes each.
+// kCy[r][c]: coefficient c of CubicBSpline::weights4 (C0..C3 there) in lanes r..r+3 of an
+// 8-wide window, zero in the other lanes.
+constexpr v8d kCy[4][4] = {
+    {{1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0, 0, 0, 0, 0},
+     {-0.5, 0.0, 0.5, 0.0, 0, 0, 0, 0},
+     {0.5, -1.0, 0.5, 0.0, 0, 0, 0, 0},
+     {-1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0, 0, 0, 0}},
+    {{0, 1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0, 0, 0, 0},
+     {0, -0.5, 0.0, 0.5, 0.0, 0, 0, 0},
+     {0, 0.5, -1.0, 0.5, 0.0, 0, 0, 0},
+     {0, -1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0, 0, 0}},
+    {{0, 0, 1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0, 0, 0},
+     {0, 0, -0.5, 0.0, 0.5, 0.0, 0, 0},
+     {0, 0, 0.5, -1.0, 0.5, 0.0, 0, 0},
+     {0, 0, -1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0, 0}},
+    {{0, 0, 0, 1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0, 0},
+     {0, 0, 0, -0.5, 0.0, 0.5, 0.0, 0},
+     {0, 0, 0, 0.5, -1.0, 0.5, 0.0, 0},
+     {0, 0, 0, -1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0}}};
+
+// kPlace[h][r]: the shuffle of lanes 4h..4h+3 of a pair to lanes r..r+3 of a window, lane 8
+// (the first of a zero vector) everywhere else.
+typedef long long v8l __attribute__((vector_size(64)));
+constexpr v8l kPlace[2][4] = {{{0, 1, 2, 3, 8, 8, 8, 8}, {8, 0, 1, 2, 3, 8, 8, 8}, {8, 8, 0, 1, 2, 3, 8, 8}, {8, 8, 8, 0, 1, 2, 3, 8}},
+                              {{4, 5, 6, 7, 8, 8, 8, 8}, {8, 4, 5, 6, 7, 8, 8, 8}, {8, 8, 4, 5, 6, 7, 8, 8}, {8, 8, 8, 4, 5, 6, 7, 8}}};
+// Lane A of v in all eight lanes.
+template <int A>
+inline v8d lane_all(v8d v) { return __builtin_shufflevector(v, v, A, A, A, A, A, A, A, A); }
+
+template <int F>
+struct SpreadWindow {
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  double* acc[F];
+  std::size_t sw;
+  std::size_t cur = kNone;  // offset of the window: row ix, column 4 floor(iy / 4)
+  v8d rows[F][4];
+
+  SpreadWindow(double* const a[F], std::size_t row_width) : sw(row_width) {
+    for (int f = 0; f < F; ++f) acc[f] = a[f];
+  }
+  void flush() {
+    if (cur == kNone) return;
+    for (int f = 0; f < F; ++f)
+      for (int r = 0; r < 4; ++r) {
+        double* p = acc[f] + cur + static_cast<std::size_t>(r) * sw;
+        store4(p, low(rows[f][r]));
+        store4(p + 4, high(rows[f][r]));
+      }
+  }
+  // Stores the current window and loads window w, when they differ.
+  void move_to(std::size_t w) {
+    if (w == cur) return;
+    flush();
+    cur = w;
+    for (int f = 0; f < F; ++f)
+      for (int r = 0; r < 4; ++r) {
+        const double* p = acc[f] + w + static_cast<std::size_t>(r) * sw;
+        rows[f][r] = pair_load(p, p + 4);
+      }
+  }
+  // F = 1, the point in lanes H..H+3 of a pair: qwx = q weights4(tx) and wy = weights4(ty),
+  // computed for the two points of the pair at once (weights8). Its y weights are moved to
+  // lanes r..r+3 of window w, zeros elsewhere (kPlace): the values add() would add.
+  template <int H>
+  void add1(std::size_t w, int r, v8d qwx, v8d wy) {
+    const v8d wys = __builtin_shuffle(wy, v8d{}, kPlace[H / 4][r]);
+    move_to(w);
+    rows[0][0] += lane_all<H + 0>(qwx) * wys;
+    rows[0][1] += lane_all<H + 1>(qwx) * wys;
+    rows[0][2] += lane_all<H + 2>(qwx) * wys;
+    rows[0][3] += lane_all<H + 3>(qwx) * wys;
+  }
+  // Adds the point of cell (ix, iy) with offsets tx, ty and charges q (and qu, qv when F = 3):
+  // its window w = ix sw + 4 floor(iy / 4) and lane r = iy mod 4.
+  void add(std::size_t w, int r, double tx, double ty, double q, double qu, double qv) {
+    // Lane j of a window holds node 4 floor(iy/4) + j: the y weights go to lanes r..r+3,
+    // r = iy mod 4, as the polynomial of CubicBSpline::weights4 with its coefficients moved
+    // to those lanes (zero elsewhere): lane for lane the same arithmetic, and 0 outside.
+    const v8d wys = kCy[r][0] + ty * (kCy[r][1] + ty * (kCy[r][2] + ty * kCy[r][3]));
+    const v4d wx = CubicBSpline::weights4(tx);
+    move_to(w);
+    if constexpr (F == 1) {
+      (void)qu;
+      (void)qv;
+      const v4d qwx = q * wx;
+      rows[0][0] += qwx[0] * wys;
+      rows[0][1] += qwx[1] * wys;
+      rows[0][2] += qwx[2] * wys;
+      rows[0][3] += qwx[3] * wys;
+    } else {
+      for (int r = 0; r < 4; ++r) {
+        const v8d ww = wx[r] * wys;
+        rows[0][r] += q * ww;
+        rows[1][r] += qu * ww;
+        rows[2][r] += qv * ww;
+      }
+    }
+  }
+};
+
+}  // namespace
+
+// Eq. 5.1 and its moments: each chunk of points accumulates q_f,k psi_ij(X_k) into its own
+// padded grid; then the chunks are summed in chunk order and the halo is folded.
+// A point at s in [0, n) has floor ix in [0, n-1]; its nodes ix-1..ix+2 are padded rows ix..ix+3.
+//
+// The accumulators have rows of sw = 4 floor((n-1)/4) + 8 doubles, cut into aligned blocks of 4.
+// A point's 4 nodes of a row, columns iy..iy+3, lie in the two blocks starting at 4 floor(iy/4):
+// its row contribution is written into that 8-wide window at lane iy mod 4, zeros elsewhere
+// (adding 0 leaves a node as it was). The windows of consecutive points in the same row of
+// cells and the same block (up to 4 cells in y) stay in registers; when the window moves, its
+// blocks are stored and the new ones loaded, block for block, so every load reads exactly what
+// an earlier store wrote (no partly overlapping, unforwardable stores, which is what a plain
+// read-modify-write of unaligned stencil rows runs into). Each node receives the same
+// contributions in the same order as point-by-point accumulation: the sums are the same.
+template <int F>
+void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> y,
+                             std::span<const double> m, const double* u, const double* v,
+                             double scale, double* const out[], const MoveRange* move) {
+  const std::size_t N = x.size();
+  const std::size_t sw = static_cast<std::size_t>(4 * ((n_ - 1) / 4) + 8);
+  const std::size_t as = static_cast<std::size_t>(np_) * sw;  // one accumulator, (n+3) rows
+  const int chunks = chunk_count(N);
+  acc_.resize(static_cast<std::size_t>(F) * chunks * as + 8);
+  // 64-byte aligned start, so that the blocks of 4 never straddle a cache line.
+  double* const acc0 = acc_.data() + ((64 - reinterpret_cast<std::uintptr_t>(acc_.data()) % 64) % 64) / sizeof(double);
+  bool bad = false;
+#pragma omp parallel for schedule(static, 1) num_threads(chunks) reduction(|| : bad) if (chunks > 1)
+  for (int c = 0; c < chunks; ++c) {
+    double* acc[F];
+    for (int f = 0; f < F; ++f) {
+      acc[f] = acc0 + (static_cast<std::size_t>(c) * F + f) * as;
+      std::fill(acc[f], acc[f] + as, 0.0);
+    }
+    const std::size_t k0 = N * c / chunks, k1 = N * (c + 1) / chunks;
+    const double* const px = x.data();
+    const double* const py = y.data();
+    const double* const pm = m.data();
+    SpreadWindow<F> win(acc, sw);
+    const long long swl = static_cast<long long>(sw);
+    for (std::size_t k = k0; k < k1;) {
+      // The points of a range of kMoveRange are moved (when `move`) and then spread, while they
+      // are still in L1. The block boundaries of four are those of a spread without `move`.
+      const std::size_t e = move ? std::min(k1, k + kMoveRange) : k1;
+      if (move) (*move)(k, e);
+      // The next block's cells are located while the current block is added (as in gradient).
+      v4l jx = {}, jy = {}, jxn = {}, jyn = {};
+      v4d tx = {}, ty = {}, txn = {}, tyn = {};
+      unsigned good = k + 4 <= e ? cells4(px + k, py + k, jx, jy, tx, ty) : 0u;
+      for (; k + 4 <= e; k += 4) {
+        const unsigned goodn = k + 8 <= e ? cells4(px + k + 4, py + k + 4, jxn, jyn, txn, tyn) : 0u;
+        // The windows (row ix, block 4 floor(iy / 4)) and lanes iy mod 4 of the four points.
+        const v4l wv = jx * swl + (jy & ~3LL), rv = jy & 3LL;
+        std::size_t w[4];
+        std::memcpy(w, &wv, sizeof w);
+        const v4d q = load4(pm + k) * scale;
+        v4d qu = q, qv = q;
+        if constexpr (F == 3) {
+          qu = q * load4(u + k);
+          qv = q * load4(v + k);
+        }
+        if (good == 0xFu && F == 1) {
+          const v8d wx01 = weights8(spread_lanes<0, 1>(tx)) * spread_lanes<0, 1>(q);
+          const v8d wx23 = weights8(spread_lanes<2, 3>(tx)) * spread_lanes<2, 3>(q);
+          const v8d wy01 = weights8(spread_lanes<0, 1>(ty)), wy23 = weights8(spread_lanes<2, 3>(ty));
+          win.template add1<0>(w[0], static_cast<int>(rv[0]), wx01, wy01);
+          win.template add1<4>(w[1], static_cast<int>(rv[1]), wx01, wy01);
+          win.template add1<0>(w[2], static_cast<int>(rv[2]), wx23, wy23);
+          win.template add1<4>(w[3], static_cast<int>(rv[3]), wx23, wy23);
+        } else if (good == 0xFu) {
+          for (int p = 0; p < 4; ++p) win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
+        } else {
+          for (int p = 0; p < 4; ++p) {
+            if (!(good >> p & 1u)) {
+              bad = true;
+              continue;
+            }
+            win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
+          }
+        }
+        good = goodn;
+        jx = jxn;
+        jy = jyn;
+        tx = txn;
+        ty = tyn;
+      }
+      for (; k < e; ++k) {
+        int ix, iy;
+        double tx, ty;
+        if (!cell(px[k], py[k], ix, iy, tx, ty)) {
+          bad = true;
+          continue;
+        }
+        const double q = pm[k] * scale;
+        win.add(static_cast<std::size_t>(ix) * sw + static_cast<std::size_t>(iy & ~3), iy & 3, tx, ty, q,
+                F == 3 ? q * u[k] : 0.0, F == 3 ? q * v[k] : 0.0);
+      }
+    }
+    win.flush();
+  }
+  if (bad) throw_non_finite();
+  for (int f = 0; f < F; ++f) {
+    double* o = out[f];
+    std::fill(o, o + static_cast<std::size_t>(n_) * n_, 0.0);
+    for (int P = 0; P < np_; ++P) {
+      double* row = o + static_cast<std::size_t>(fold(P - 1, n_)) * n_;
+      const std::size_t in = static_cast<std::size_t>(P) * sw;
+      for (int Q = 0; Q < np_; ++Q) {
+        double s = acc0[static_cast<std::size_t>(f) * as + in + Q];
+        for (int c = 1; c < chunks; ++c) s += acc0[(static_cast<std::size_t>(c) * F + f) * as + in + Q];
+        row[fold(Q - 1, n_)] += s;
+      }
+    }
+  }
+}
+
+void SplineGrid::spread(std::span<const double> x, std::span<const double> y,
+                        std::span<const double> m, double scale, std::span<double> out,
+                        const MoveRange* move) {
+  double* const o[1] = {out.data()};
+  spread_impl<1>(x, y, m, nullptr, nullptr, scale, o, move);
+}
+
+void SplineGrid::spread3(std::span<const double> x, std::span<const double> y,
+                         std::span<const double> m, std::span<const double> u,
+                         std::span<const double> v, double scale, std::span<double> out_h,
+                         std::span<double> out_hu, std::span<double> out_hv) {
+  double* const o[3] = {out_h.data(), out_hu.data(), out_hv.data()};
+  spread_impl<3>(x, y, m, u.data(), v.data(), scale, o, nullptr);
+}
+
+}  // namespace kelvin
