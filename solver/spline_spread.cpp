@@ -8,6 +8,9 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "solver/spline_grid.hpp"
 #include "solver/spline_kernels.hpp"
@@ -56,6 +59,18 @@ constexpr v8d kCy[4][4] = {
 typedef long long v8l __attribute__((vector_size(64)));
 constexpr v8l kPlace[2][4] = {{{0, 1, 2, 3, 8, 8, 8, 8}, {8, 0, 1, 2, 3, 8, 8, 8}, {8, 8, 0, 1, 2, 3, 8, 8}, {8, 8, 8, 0, 1, 2, 3, 8}},
                               {{4, 5, 6, 7, 8, 8, 8, 8}, {8, 4, 5, 6, 7, 8, 8, 8}, {8, 8, 4, 5, 6, 7, 8, 8}, {8, 8, 8, 4, 5, 6, 7, 8}}};
+// Lane j of the result: lane idx[j] of v, or 0 where idx[j] is 8 (the kPlace shuffles). One
+// two-source permute on AVX-512 (GCC and Clang); lane by lane otherwise.
+inline v8d place(v8d v, v8l idx) {
+#if defined(__AVX512F__)
+  return reinterpret_cast<v8d>(_mm512_permutex2var_pd(reinterpret_cast<__m512d>(v), reinterpret_cast<__m512i>(idx),
+                                                      _mm512_setzero_pd()));
+#else
+  v8d r;
+  for (int j = 0; j < 8; ++j) r[j] = idx[j] < 8 ? v[idx[j]] : 0.0;
+  return r;
+#endif
+}
 // Lane A of v in all eight lanes.
 template <int A>
 inline v8d lane_all(v8d v) { return __builtin_shufflevector(v, v, A, A, A, A, A, A, A, A); }
@@ -96,7 +111,7 @@ struct SpreadWindow {
   // lanes r..r+3 of window w, zeros elsewhere (kPlace): the values add() would add.
   template <int H>
   void add1(std::size_t w, int r, v8d qwx, v8d wy) {
-    const v8d wys = __builtin_shuffle(wy, v8d{}, kPlace[H / 4][r]);
+    const v8d wys = place(wy, kPlace[H / 4][r]);
     move_to(w);
     rows[0][0] += lane_all<H + 0>(qwx) * wys;
     rows[0][1] += lane_all<H + 1>(qwx) * wys;
