@@ -16,28 +16,46 @@ namespace kelvin {
 
 using namespace spline_detail;
 
+namespace {
+
+// The one-point-at-a-time gathers' loop: point(k, off, tx, ty) for every point k that
+// locate(k, off, tx, ty) finds, on the threads (each point on one); for the others
+// non_finite(k). True when some point was not finite.
+template <class Locate, class Point, class NonFinite>
+bool each_point(std::size_t n, Locate locate, Point point, NonFinite non_finite) {
+  const auto N = static_cast<std::ptrdiff_t>(n);
+  bool bad = false;
+#pragma omp parallel for schedule(static) reduction(|| : bad) if (n >= kParallelMinPoints)
+  for (std::ptrdiff_t k = 0; k < N; ++k) {
+    std::size_t off;
+    double tx, ty;
+    if (!locate(k, off, tx, ty)) {
+      bad = true;
+      non_finite(k);
+      continue;
+    }
+    point(k, off, tx, ty);
+  }
+  return bad;
+}
+
+}  // namespace
+
 // hbar(X_k) = sum_a sum_b g[ix+a][iy+b] wx[a] wy[b]: the four rows weighted by wx, then the
 // 4-vector dotted with wy.
 void SplineGrid::interpolate(const double* gp, std::span<const double> x,
                              std::span<const double> y, std::span<double> out) const {
-  const auto N = static_cast<std::ptrdiff_t>(x.size());
   const std::size_t np = static_cast<std::size_t>(np_);
-  bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad) if (x.size() >= kParallelMinPoints)
-  for (std::ptrdiff_t k = 0; k < N; ++k) {
-    std::size_t off;
-    double tx, ty;
-    if (!stencil(x[k], y[k], off, tx, ty)) {
-      bad = true;
-      out[k] = NAN;
-      continue;
-    }
-    const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
-    const double* base = gp + off;
-    const v4d r = wx[0] * load4(base) + wx[1] * load4(base + np) + wx[2] * load4(base + 2 * np) +
-                  wx[3] * load4(base + 3 * np);
-    out[k] = hsum(r * wy);
-  }
+  const bool bad = each_point(
+      x.size(), [&](std::ptrdiff_t k, std::size_t& off, double& tx, double& ty) { return stencil(x[k], y[k], off, tx, ty); },
+      [&](std::ptrdiff_t k, std::size_t off, double tx, double ty) {
+        const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
+        const double* base = gp + off;
+        const v4d r = wx[0] * load4(base) + wx[1] * load4(base + np) + wx[2] * load4(base + 2 * np) +
+                      wx[3] * load4(base + 3 * np);
+        out[k] = hsum(r * wy);
+      },
+      [&](std::ptrdiff_t k) { out[k] = NAN; });
   if (bad) throw_non_finite();
 }
 
@@ -190,26 +208,19 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
 void SplineGrid::interpolate2(const double* ap, const double* bp, std::span<const double> x,
                               std::span<const double> y, std::span<double> a,
                               std::span<double> b) const {
-  const auto N = static_cast<std::ptrdiff_t>(x.size());
   const std::size_t np = static_cast<std::size_t>(np_);
-  bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad) if (x.size() >= kParallelMinPoints)
-  for (std::ptrdiff_t k = 0; k < N; ++k) {
-    std::size_t off;
-    double tx, ty;
-    if (!stencil(x[k], y[k], off, tx, ty)) {
-      bad = true;
-      a[k] = b[k] = NAN;
-      continue;
-    }
-    const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
-    v4d ra = wx[0] * load4(ap + off), rb = wx[0] * load4(bp + off);
-    for (int i = 1; i < 4; ++i) {
-      ra += wx[i] * load4(ap + off + i * np);
-      rb += wx[i] * load4(bp + off + i * np);
-    }
-    hsum2(ra * wy, rb * wy, a[k], b[k]);
-  }
+  const bool bad = each_point(
+      x.size(), [&](std::ptrdiff_t k, std::size_t& off, double& tx, double& ty) { return stencil(x[k], y[k], off, tx, ty); },
+      [&](std::ptrdiff_t k, std::size_t off, double tx, double ty) {
+        const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
+        v4d ra = wx[0] * load4(ap + off), rb = wx[0] * load4(bp + off);
+        for (int i = 1; i < 4; ++i) {
+          ra += wx[i] * load4(ap + off + i * np);
+          rb += wx[i] * load4(bp + off + i * np);
+        }
+        hsum2(ra * wy, rb * wy, a[k], b[k]);
+      },
+      [&](std::ptrdiff_t k) { a[k] = b[k] = NAN; });
   if (bad) throw_non_finite();
 }
 
