@@ -297,18 +297,16 @@ void drift_rotate(System& s, double tau) {
   s.positions_changed();  // what after_move does, the wrapping done above
 }
 
-// K(tau_kick) then R(tau) in one sweep per set: the values of kick() followed by
-// drift_rotate(), without the explicit-Coriolis control (kick_set's other branch).
-//
-// When no sort is due, the massive particles' sweep rides along the field rebuild that follows
-// (Model::update_moving; HPM moves each range just before spreading it), so the field is current
-// afterwards. A due sort keeps the two apart: it reorders the particles between them.
-void kick_rotate(System& s, double tau_kick, double tau) {
-  s.evaluate_gradients();
-  const double a = tau_kick * s.phys.c0, f0 = s.phys.f0;
+namespace {
+
+// The massive particles' part of kick_rotate. When no sort is due, their sweep rides along the
+// field rebuild that follows (Model::update_moving; HPM moves each range just before spreading
+// it), so the field is current afterwards. A due sort keeps the two apart: it reorders the
+// particles between them.
+void kick_rotate_massive(System& s, double a, double tau) {
+  const double f0 = s.phys.f0;
   const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
-  const KickIn km{s.gx.data(), s.gy.data(), a}, kt{s.tgx.data(), s.tgy.data(), a};
-  rotate_set(s.tracers->p, tau, f0, s.controls.wrap_tracers ? wrap : nullptr, &kt);
+  const KickIn km{s.gx.data(), s.gy.data(), a};
   if (!s.sort_due && rotate_set_and_update(*s.massive, *s.model, tau, f0, wrap, km)) {
     s.positions_changed();
     s.field_current = true;
@@ -317,6 +315,48 @@ void kick_rotate(System& s, double tau_kick, double tau) {
   }
   rotate_set(*s.massive, tau, f0, wrap, &km);
   s.positions_changed();
+}
+
+}  // namespace
+
+// K(tau_kick) then R(tau) in one sweep per set: the values of kick() followed by
+// drift_rotate(), without the explicit-Coriolis control (kick_set's other branch).
+void kick_rotate(System& s, double tau_kick, double tau) {
+  s.evaluate_gradients();
+  const double a = tau_kick * s.phys.c0;
+  const KickIn kt{s.tgx.data(), s.tgy.data(), a};
+  rotate_set(s.tracers->p, tau, s.phys.f0, s.controls.wrap_tracers && s.phys.periodic ? &s.phys : nullptr, &kt);
+  kick_rotate_massive(s, a, tau);
+}
+
+// The tracers' sweep of kick_rotate rides along their gather in the second kick when the model
+// fuses gradient and kick (Model::gradient_kick with a move: each range is kicked and rotated
+// just before its gradients are taken). Tracers do not enter the field, so their move can wait.
+void kick_rotate_kick(System& s, double tau_kick, double tau) {
+  s.evaluate_gradients();
+  const double a = tau_kick * s.phys.c0, f0 = s.phys.f0;
+  const Physics* twrap = s.controls.wrap_tracers && s.phys.periodic ? &s.phys : nullptr;
+  const KickIn kt{s.tgx.data(), s.tgy.data(), a};
+  Particles& t = s.tracers->p;
+  kick_rotate_massive(s, a, tau);
+  s.ensure_field();
+  Particles& p = *s.massive;
+  if (s.model->gradient_kick(p.x, p.y, s.gx, s.gy, p.u, p.v, a)) {
+    const RotateCoeffs k = rotate_coeffs(tau, f0, twrap, &kt);
+    double *px = t.x.data(), *py = t.y.data(), *pu = t.u.data(), *pv = t.v.data();
+    const Model::MoveRange move = [&](std::size_t i0, std::size_t i1) {
+      if (twrap) rotate_range<true, true>(i0, i1, px, py, pu, pv, kt.gx, kt.gy, k, twrap);
+      else rotate_range<true, false>(i0, i1, px, py, pu, pv, kt.gx, kt.gy, k, twrap);
+    };
+    if (t.size() > 0 && !s.model->gradient_kick(t.x, t.y, s.tgx, s.tgy, t.u, t.v, a, &move))
+      throw std::logic_error("a model fused the particles' kick but not the tracers'");
+    s.gradients_current = true;
+    return;
+  }
+  // The model does not fuse: the tracers move now, and kick() takes the two loops.
+  rotate_set(t, tau, f0, twrap, &kt);
+  s.gradients_current = false;
+  kick(s, tau_kick);
 }
 
 void drift(System& s, double tau) {
@@ -360,15 +400,15 @@ void kick_implicit_coriolis(System& s, double tau) {
 namespace {
 
 // Strang splitting K(dt/2) R(dt) K(dt/2): symplectic, symmetric, second order (METHOD 3).
-// The first half kick of the massive particles is fused into their rotation (kick_rotate).
+// Without the explicit-Coriolis control the sweeps are fused (kick_rotate_kick).
 void step_strang(System& s, double dt) {
   if (s.controls.explicit_coriolis) {
     kick(s, 0.5 * dt);
     drift_rotate(s, dt);
+    kick(s, 0.5 * dt);
   } else {
-    kick_rotate(s, 0.5 * dt, dt);
+    kick_rotate_kick(s, 0.5 * dt, dt);
   }
-  kick(s, 0.5 * dt);
 }
 
 // Stormer-Verlet with the Coriolis term implicit (midpoint) in each half kick:

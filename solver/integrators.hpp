@@ -75,6 +75,10 @@ void drift(System& s, double tau);                // X <- X + tau u (Verlet)
 // model can (Model::update_moving, HPM) and no sort is due, the massive particles' sweep also
 // rebuilds the field on the way: the values of ensure_field() afterwards.
 void kick_rotate(System& s, double tau_kick, double tau);
+// K(tau_kick) R(tau) K(tau_kick) (the Strang step without the explicit-Coriolis control): the
+// values of kick_rotate() then kick(). The tracers' first kick and rotation ride along their
+// gather in the second kick when the model can fuse them (Model::gradient_kick with a move).
+void kick_rotate_kick(System& s, double tau_kick, double tau);
 void kick_implicit_coriolis(System& s, double tau);  // u' = u - tau (c0 grad hbar + f0 J (u + u')/2)
 
 struct IntegratorInfo {

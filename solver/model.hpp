@@ -44,11 +44,13 @@ class Model {
 
   // gradient() and the kick u -= a gx, v -= a gy at the same points (a = tau c0) in one sweep,
   // when the method can fuse them (HPM, issue 5): the same values as the two loops one after the
-  // other. False (the default) when it cannot; the integrator then runs the two loops itself.
+  // other. With `move`, the points are first moved range by range (as in update_moving, but the
+  // points' own sweep): the values of move(0, n) before it all. False (the default), and
+  // nothing moved, when the method cannot; the integrator then runs the loops itself.
   virtual bool gradient_kick(std::span<const double> x, std::span<const double> y,
                              std::span<double> gx, std::span<double> gy, std::span<double> u,
-                             std::span<double> v, double a) const {
-    (void)x, (void)y, (void)gx, (void)gy, (void)u, (void)v, (void)a;
+                             std::span<double> v, double a, const MoveRange* move = nullptr) const {
+    (void)x, (void)y, (void)gx, (void)gy, (void)u, (void)v, (void)a, (void)move;
     return false;
   }
 

@@ -18,6 +18,9 @@ using namespace spline_detail;
 
 namespace {
 
+// The moved ranges of a gradient sweep with a move: 128 blocks of four, 512 points.
+constexpr std::ptrdiff_t kMoveBlocks = 128;
+
 // The one-point-at-a-time gathers' loop: point(k, off, tx, ty) for every point k that
 // locate(k, off, tx, ty) finds, on the threads (each point on one); for the others
 // non_finite(k). True when some point was not finite.
@@ -115,7 +118,8 @@ inline GradTerms grad_terms(const double* base, std::size_t np, double tx, doubl
 }  // namespace
 
 void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span<const double> y,
-                          std::span<double> gx, std::span<double> gy, GridKick kick) const {
+                          std::span<double> gx, std::span<double> gy, GridKick kick,
+                          const MoveRange* move) const {
   double* const ku = kick.u;
   double* const kv = kick.v;
   const double ka = kick.a;
@@ -171,19 +175,27 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
     const std::ptrdiff_t T = 1, t = 0;
 #endif
     const std::ptrdiff_t b0 = blocks * t / T, b1 = blocks * (t + 1) / T;
-    std::size_t off[4], offn[4] = {};
-    v4d tx, ty, txn = {}, tyn = {};
-    unsigned good = b0 < b1 ? stencil4(x.data() + 4 * b0, y.data() + 4 * b0, off, tx, ty) : 0u;
-    for (std::ptrdiff_t blk = b0; blk < b1; ++blk) {
-      const std::size_t k0 = static_cast<std::size_t>(blk) * 4;
-      const unsigned goodn = blk + 1 < b1 ? stencil4(x.data() + k0 + 4, y.data() + k0 + 4, offn, txn, tyn) : 0u;
-      if (!block(k0, good, off, tx, ty)) bad = true;
-      good = goodn;
-      std::memcpy(off, offn, sizeof off);
-      tx = txn;
-      ty = tyn;
+    // With `move`, the thread's blocks go in ranges of kMoveBlocks: each is moved, then gathered
+    // while its points are still in L1 (the look-ahead stays inside the range).
+    const std::ptrdiff_t step = move ? kMoveBlocks : std::max<std::ptrdiff_t>(b1 - b0, 1);
+    for (std::ptrdiff_t c0 = b0; c0 < b1; c0 += step) {
+      const std::ptrdiff_t c1 = std::min(b1, c0 + step);
+      if (move) (*move)(static_cast<std::size_t>(c0) * 4, static_cast<std::size_t>(c1) * 4);
+      std::size_t off[4], offn[4] = {};
+      v4d tx, ty, txn = {}, tyn = {};
+      unsigned good = stencil4(x.data() + 4 * c0, y.data() + 4 * c0, off, tx, ty);
+      for (std::ptrdiff_t blk = c0; blk < c1; ++blk) {
+        const std::size_t k0 = static_cast<std::size_t>(blk) * 4;
+        const unsigned goodn = blk + 1 < c1 ? stencil4(x.data() + k0 + 4, y.data() + k0 + 4, offn, txn, tyn) : 0u;
+        if (!block(k0, good, off, tx, ty)) bad = true;
+        good = goodn;
+        std::memcpy(off, offn, sizeof off);
+        tx = txn;
+        ty = tyn;
+      }
     }
   }
+  if (move && static_cast<std::size_t>(blocks) * 4 < N) (*move)(static_cast<std::size_t>(blocks) * 4, N);
   for (std::size_t k = static_cast<std::size_t>(blocks) * 4; k < N; ++k) {
     std::size_t off;
     double tx, ty;

@@ -75,9 +75,11 @@ class SplineGrid {
   void interpolate(const double* gp, std::span<const double> x, std::span<const double> y,
                    std::span<double> out) const;
   // Analytic gradient of the interpolant: (gx, gy)[k] = sum_ij g_ij grad psi_ij(X_k). With a
-  // Kick, also u[k] -= a gx[k], v[k] -= a gy[k] in the same sweep.
+  // Kick, also u[k] -= a gx[k], v[k] -= a gy[k] in the same sweep. With `move`, each range of
+  // points is moved just before its gradients are taken: the values of calling move(0, N) first.
   void gradient(const double* gp, std::span<const double> x, std::span<const double> y,
-                std::span<double> gx, std::span<double> gy, GridKick kick = {}) const;
+                std::span<double> gx, std::span<double> gy, GridKick kick = {},
+                const MoveRange* move = nullptr) const;
   // Two padded fields interpolated at once (the grid-gradient negative control of HPM).
   void interpolate2(const double* ap, const double* bp, std::span<const double> x,
                     std::span<const double> y, std::span<double> a, std::span<double> b) const;

@@ -313,6 +313,39 @@ TEST(Integrators, RotationInsideTheSpreadIsRotationThenSpread) {
   }
 }
 
+// The Strang step's fused sweeps (kick_rotate_kick: the tracers' kick and rotation inside their
+// gather) against kick_rotate then kick, bitwise, for particles and tracers. M = 3001 tracers:
+// above the gathers' threading threshold, several moved ranges of 512 per thread and a partial
+// block of four at the end; one tracer crosses several boxes per step. With and without the
+// wrap_tracers control.
+TEST(Integrators, KickRotateKickIsKickRotateThenKick) {
+  for (bool wrap_tracers : {false, true}) {
+    RunConfig c = small_two_vortex(32, 16);
+    c.rings[0].M = 3001;
+    c.rings[0].sample_M = {3001};
+    c.controls.wrap_tracers = wrap_tracers;
+    Sim a(c), b(c);
+    for (Sim* s : {&a, &b}) s->tr.p.u[1500] = 2.6 * s->sys->phys.L / 0.01;
+    for (int step = 0; step < 4; ++step) {
+      kick_rotate(*a.sys, 0.005, 0.01);
+      kick(*a.sys, 0.005);
+      kick_rotate_kick(*b.sys, 0.005, 0.01);
+      ASSERT_TRUE(b.sys->gradients_current);
+      for (auto [pa, pb] : {std::pair{&a.p, &b.p}, std::pair{&a.tr.p, &b.tr.p}})
+        for (std::size_t k = 0; k < pa->size(); ++k) {
+          ASSERT_EQ(pa->x[k], pb->x[k]) << "wrap_tracers " << wrap_tracers << " step " << step << " point " << k;
+          ASSERT_EQ(pa->y[k], pb->y[k]) << k;
+          ASSERT_EQ(pa->u[k], pb->u[k]) << k;
+          ASSERT_EQ(pa->v[k], pb->v[k]) << k;
+        }
+      for (std::size_t k = 0; k < a.tr.size(); ++k) {
+        ASSERT_EQ(a.sys->tgx[k], b.sys->tgx[k]) << k;
+        ASSERT_EQ(a.sys->tgy[k], b.sys->tgy[k]) << k;
+      }
+    }
+  }
+}
+
 // The rotation's division-free wrap (one box at most) and its fallback for particles that cross
 // several boxes in one step: every massive particle ends in [x0, x0 + L), at the position
 // Physics::wrap gives, for displacements of -2.6 ... 7.3 boxes (some in the SIMD remainder).

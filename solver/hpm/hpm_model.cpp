@@ -110,9 +110,9 @@ void HpmModel::gradient(std::span<const double> x, std::span<const double> y,
 // Step 4 with the kick in the same sweep (the grid-gradient control keeps the two loops).
 bool HpmModel::gradient_kick(std::span<const double> x, std::span<const double> y,
                              std::span<double> gx, std::span<double> gy, std::span<double> u,
-                             std::span<double> v, double a) const {
+                             std::span<double> v, double a, const MoveRange* move) const {
   if (grid_gradient_force_) return false;
-  grid_.gradient(gp_.data(), x, y, gx, gy, GridKick{u.data(), v.data(), a});
+  grid_.gradient(gp_.data(), x, y, gx, gy, GridKick{u.data(), v.data(), a}, move);
   return true;
 }
 

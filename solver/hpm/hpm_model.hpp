@@ -32,7 +32,7 @@ class HpmModel final : public Model {
                 std::span<double> gx, std::span<double> gy) const override;
   bool gradient_kick(std::span<const double> x, std::span<const double> y,
                      std::span<double> gx, std::span<double> gy, std::span<double> u,
-                     std::span<double> v, double a) const override;
+                     std::span<double> v, double a, const MoveRange* move = nullptr) const override;
   void depth(std::span<const double> x, std::span<const double> y,
              std::span<double> h) const override;
   double potential_energy(const Particles& massive) const override;
