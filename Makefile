@@ -79,8 +79,11 @@ study-%: build
 	  WORK=$(BUILD)/study-cases/$* KELVIN=$(BUILD)/kelvin
 
 # Google Benchmark timing runs into reports/bench/: JSON per suite and README.md (medians,
-# spread, machine load, the targets of issue 5). About 2 minutes.
-BENCH_ARGS ?= --benchmark_repetitions=5 --benchmark_min_time=0.2
+# spread, machine load, the targets of issue 5). About 7 minutes. The repetitions are
+# interleaved at random across the suite, so that the shared host's slow and fast minutes fall
+# on every benchmark alike rather than on all repetitions of one (the targets compare
+# benchmarks with each other: 128^2 against 1024^2, with tracers against without).
+BENCH_ARGS ?= --benchmark_repetitions=7 --benchmark_min_time=0.15 --benchmark_enable_random_interleaving=true
 bench: build
 	mkdir -p reports/bench
 	$(BUILD)/bench/bench_hpm $(BENCH_ARGS) --benchmark_out=reports/bench/.bench_hpm.json.tmp --benchmark_out_format=json

@@ -34,6 +34,8 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+double minimum(std::vector<double> v) { return v.empty() ? NAN : *std::min_element(v.begin(), v.end()); }
+
 double to_us(double t, const std::string& unit) {
   if (unit == "ns") return t * 1e-3;
   if (unit == "ms") return t * 1e3;
@@ -84,53 +86,66 @@ int main(int argc, char** argv) {
   md << "(the machine is shared: numbers move by several percent between runs).\n\n";
   md << "| benchmark | runs | median real time [us] | min - max [us] | median ns per particle |\n";
   md << "|---|---:|---:|---:|---:|\n";
-  auto med_ns = [&](const std::string& n) { return runs.count(n) ? median(runs[n].ns_per_particle) : NAN; };
-  auto med_us = [&](const std::string& n) { return runs.count(n) ? median(runs[n].real_us) : NAN; };
   for (const auto& n : order) {
     const auto& r = runs[n];
     const auto [lo, hi] = std::minmax_element(r.real_us.begin(), r.real_us.end());
     md << "| `" << n << "` | " << r.real_us.size() << " | " << num("%.2f", median(r.real_us)) << " | "
        << num("%.2f", *lo) << " - " << num("%.2f", *hi) << " | " << num("%.2f", median(r.ns_per_particle)) << " |\n";
   }
-  // Targets of issue 5 (one thread unless said).
-  md << "\n## Targets (issue 5)\n\n| target | measured (median) | verdict |\n|---|---|---|\n";
-  auto verdict = [](double v, double limit) {
+  // Targets of issue 5 (one thread unless said), judged on two statistics of the repetitions:
+  // the median, as the issue asks, and the best (the least disturbed by the shared host's other
+  // work, which moves single benchmarks by up to 40%).
+  struct Target {
+    std::string label, measured, verdict;
+  };
+  auto verdict = [](double v, double limit) -> std::string {
     return std::isfinite(v) && std::isfinite(limit) ? (v <= limit ? "met" : "**not met**") : "not measured";
   };
-  const double s128_1 = med_us("BM_HpmStrangStep/128/32/1/real_time");
-  const double s128_2 = med_us("BM_HpmStrangStep/128/32/2/real_time");
-  md << "| HPM step, N = 128^2, grid 32, one thread: <= 0.20 ms | " << num("%.3f ms", s128_1 * 1e-3) << " | "
-     << verdict(s128_1 * 1e-3, 0.20) << " |\n";
-  md << "| HPM step, N = 128^2, grid 32, two threads: <= 0.12 ms | " << num("%.3f ms", s128_2 * 1e-3) << " | "
-     << verdict(s128_2 * 1e-3, 0.12) << " |\n";
-  const double n1024_2 = med_ns("BM_HpmStrangStep/1024/256/2/real_time");
-  md << "| HPM step, N = 1024^2, grid 256, two threads: <= 9 ns per particle | " << num("%.2f ns", n1024_2) << " | "
-     << verdict(n1024_2, 9.0) << " |\n";
-  for (int t : {1, 2}) {
-    const std::string ts = std::to_string(t);
-    const double a = med_ns("BM_HpmStrangStep/128/32/" + ts + "/real_time");
-    const double b = med_ns("BM_HpmStrangStep/1024/256/" + ts + "/real_time");
-    md << "| cost per particle flat within 20% from 128^2 to 1024^2 (" << ts << (t == 1 ? " thread" : " threads")
-       << ") | " << num("%.2f", a) << " -> " << num("%.2f ns", b) << " | " << verdict(std::abs(b / a - 1), 0.2) << " |\n";
-  }
-  // A tracer is gathered, kicked and drifted like a particle but never spread: compare the
-  // step's extra cost per tracer with a particle's share of the step without spread and smooth.
-  const double with = med_us("BM_HpmStrangStepWithTracers/128/32/16384/1/real_time");
-  const double per_tracer = (with - s128_1) * 1e3 / 16384;
-  const double kick = (s128_1 - med_us("BM_HpmSpread/128/32/1/real_time") - med_us("BM_HpmSmooth/128/32/1/real_time")) *
-                      1e3 / 16384;
-  md << "| a tracer costs no more than a particle's kick (step with 16384 tracers minus step without, per tracer, vs "
-        "a particle's step cost without spread and smooth: its gather, kicks and drift; one thread) | "
-     << num("%.1f ns per tracer", per_tracer) << " vs " << num("%.1f ns", kick) << " | "
-     << verdict(per_tracer, kick * 1.05) << " |\n";
-  const double sph = med_ns("BM_SphStep<WendlandC2>/128");
-  md << "| SPH step, N = 128^2, Wendland C2, ~21 neighbours, one thread: <= 100 ns per particle | " << num("%.1f ns", sph)
-     << " | " << verdict(sph, 100.0) << " |\n";
-  const double circ = med_us("BM_CirculationStudyRun/2/iterations:1/real_time");
-  const double circ1 = med_us("BM_CirculationStudyRun/1/iterations:1/real_time");
-  md << "| the circulation study's simulation (T = 15 revolutions, M up to 3200), two threads: <= 1.5 s | "
-     << num("%.2f s", circ * 1e-6) << " (one thread: " << num("%.2f s", circ1 * 1e-6) << ") | " << verdict(circ * 1e-6, 1.5)
-     << " |\n";
+  auto targets = [&](double (*stat)(std::vector<double>)) {
+    auto us = [&](const std::string& n) { return runs.count(n) ? stat(runs[n].real_us) : NAN; };
+    auto ns = [&](const std::string& n) { return runs.count(n) ? stat(runs[n].ns_per_particle) : NAN; };
+    std::vector<Target> t;
+    const double s128_1 = us("BM_HpmStrangStep/128/32/1/real_time");
+    const double s128_2 = us("BM_HpmStrangStep/128/32/2/real_time");
+    t.push_back({"HPM step, N = 128^2, grid 32, one thread: <= 0.20 ms", num("%.3f ms", s128_1 * 1e-3),
+                 verdict(s128_1 * 1e-3, 0.20)});
+    t.push_back({"HPM step, N = 128^2, grid 32, two threads: <= 0.12 ms", num("%.3f ms", s128_2 * 1e-3),
+                 verdict(s128_2 * 1e-3, 0.12)});
+    const double n1024_2 = ns("BM_HpmStrangStep/1024/256/2/real_time");
+    t.push_back({"HPM step, N = 1024^2, grid 256, two threads: <= 9 ns per particle", num("%.2f ns", n1024_2),
+                 verdict(n1024_2, 9.0)});
+    for (int th : {1, 2}) {
+      const std::string ts = std::to_string(th);
+      const double a = ns("BM_HpmStrangStep/128/32/" + ts + "/real_time");
+      const double b = ns("BM_HpmStrangStep/1024/256/" + ts + "/real_time");
+      t.push_back({"cost per particle flat within 20% from 128^2 to 1024^2 (" + ts + (th == 1 ? " thread)" : " threads)"),
+                   num("%.2f", a) + " -> " + num("%.2f ns", b), verdict(std::abs(b / a - 1), 0.2)});
+    }
+    // A tracer is gathered, kicked and drifted like a particle but never spread: compare the
+    // step's extra cost per tracer with a particle's share of the step without spread and smooth.
+    const double with = us("BM_HpmStrangStepWithTracers/128/32/16384/1/real_time");
+    const double per_tracer = (with - s128_1) * 1e3 / 16384;
+    const double kick =
+        (s128_1 - us("BM_HpmSpread/128/32/1/real_time") - us("BM_HpmSmooth/128/32/1/real_time")) * 1e3 / 16384;
+    t.push_back({"a tracer costs no more than a particle's kick (step with 16384 tracers minus step without, per tracer, "
+                 "vs a particle's step cost without spread and smooth: its gather, kicks and drift; one thread)",
+                 num("%.1f ns per tracer", per_tracer) + " vs " + num("%.1f ns", kick), verdict(per_tracer, kick * 1.05)});
+    const double sph = ns("BM_SphStep<WendlandC2>/128");
+    t.push_back({"SPH step, N = 128^2, Wendland C2, ~21 neighbours, one thread: <= 100 ns per particle",
+                 num("%.1f ns", sph), verdict(sph, 100.0)});
+    const double circ = us("BM_CirculationStudyRun/2/iterations:1/real_time");
+    const double circ1 = us("BM_CirculationStudyRun/1/iterations:1/real_time");
+    t.push_back({"the circulation study's simulation (T = 15 revolutions, M up to 3200), two threads: <= 1.5 s",
+                 num("%.2f s", circ * 1e-6) + " (one thread: " + num("%.2f s", circ1 * 1e-6) + ")",
+                 verdict(circ * 1e-6, 1.5)});
+    return t;
+  };
+  const std::vector<Target> med = targets(median), best = targets(minimum);
+  md << "\n## Targets (issue 5)\n\n| target | median | verdict | best of the repetitions | verdict |\n"
+        "|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < med.size(); ++i)
+    md << "| " << med[i].label << " | " << med[i].measured << " | " << med[i].verdict << " | " << best[i].measured
+       << " | " << best[i].verdict << " |\n";
   md << "\nHPM benchmarks end in the OpenMP thread count (`/1`, `/2`); ns per particle is their median wall time "
         "divided by the points moved. SPH benchmarks run on one thread (`OMP_NUM_THREADS=1`, set by `make bench`).\n";
   std::ofstream out(argv[1]);
