@@ -226,17 +226,16 @@ void rotate_set(Particles& p, double tau, double f0, const Physics* wrap, const 
   }
 }
 
-// rotate_set with the kick as the move of the field rebuild that follows (Model::update_moving):
-// false, and nothing moved, when the model cannot interleave the two.
-bool rotate_set_and_update(Particles& p, Model& model, double tau, double f0, const Physics* wrap,
-                           const KickIn& kick) {
+// rotate_set's kick, rotation and wrap of p over tau as a move for the model's sweeps
+// (Model::update_moving, Model::gradient_kick): rotate_range on each range it is given.
+Model::MoveRange kick_rotate_move(Particles& p, double tau, double f0, const Physics* wrap, const KickIn& kick) {
   const RotateCoeffs k = rotate_coeffs(tau, f0, wrap, &kick);
   double *px = p.x.data(), *py = p.y.data(), *pu = p.u.data(), *pv = p.v.data();
-  const Model::MoveRange move = [&](std::size_t i0, std::size_t i1) {
-    if (wrap) rotate_range<true, true>(i0, i1, px, py, pu, pv, kick.gx, kick.gy, k, wrap);
-    else rotate_range<true, false>(i0, i1, px, py, pu, pv, kick.gx, kick.gy, k, wrap);
+  const double *gx = kick.gx, *gy = kick.gy;
+  return [=](std::size_t i0, std::size_t i1) {
+    if (wrap) rotate_range<true, true>(i0, i1, px, py, pu, pv, gx, gy, k, wrap);
+    else rotate_range<true, false>(i0, i1, px, py, pu, pv, gx, gy, k, wrap);
   };
-  return model.update_moving(p, move);
 }
 
 void drift_set(Particles& p, double tau) {
@@ -307,7 +306,7 @@ void kick_rotate_massive(System& s, double a, double tau) {
   const double f0 = s.phys.f0;
   const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
   const KickIn km{s.gx.data(), s.gy.data(), a};
-  if (!s.sort_due && rotate_set_and_update(*s.massive, *s.model, tau, f0, wrap, km)) {
+  if (!s.sort_due && s.model->update_moving(*s.massive, kick_rotate_move(*s.massive, tau, f0, wrap, km))) {
     s.positions_changed();
     s.field_current = true;
     ++s.field_updates;
@@ -342,12 +341,7 @@ void kick_rotate_kick(System& s, double tau_kick, double tau) {
   s.ensure_field();
   Particles& p = *s.massive;
   if (s.model->gradient_kick(p.x, p.y, s.gx, s.gy, p.u, p.v, a)) {
-    const RotateCoeffs k = rotate_coeffs(tau, f0, twrap, &kt);
-    double *px = t.x.data(), *py = t.y.data(), *pu = t.u.data(), *pv = t.v.data();
-    const Model::MoveRange move = [&](std::size_t i0, std::size_t i1) {
-      if (twrap) rotate_range<true, true>(i0, i1, px, py, pu, pv, kt.gx, kt.gy, k, twrap);
-      else rotate_range<true, false>(i0, i1, px, py, pu, pv, kt.gx, kt.gy, k, twrap);
-    };
+    const Model::MoveRange move = kick_rotate_move(t, tau, f0, twrap, kt);
     if (t.size() > 0 && !s.model->gradient_kick(t.x, t.y, s.tgx, s.tgy, t.u, t.v, a, &move))
       throw std::logic_error("a model fused the particles' kick but not the tracers'");
     s.gradients_current = true;
