@@ -1,11 +1,15 @@
 // The `kelvin` command (the only main()).
 //
-//   kelvin run CONFIG --out DIR [--set key=value ...] [--quiet] [--restart]
+//   kelvin run CONFIG --out DIR [--set key=value ...] [--quiet] [--restart | --overwrite-checkpoint]
 //       Read and validate the case file (overrides applied first), run it, then create DIR if
 //       needed and write diagnostics.csv, circulation.csv, loops.csv and summary.json there
 //       atomically, and print a summary table. A bad configuration writes nothing.
 //       DIR/checkpoint.bin is written every output.checkpoint_every steps and on SIGINT/SIGTERM,
 //       and removed when the run completes; --restart continues from it (solver/checkpoint.hpp).
+//       A run without --restart refuses a DIR that already holds a checkpoint (an interrupted
+//       run's only way to continue) unless --overwrite-checkpoint says it may replace it.
+//   kelvin --version
+//       The version and the build (compiler, flags, build type).
 //   kelvin keys
 //       Print the documentation of every case-file key (Markdown).
 //   kelvin reference --out DIR [--n 256] [--alpha-dx A] [--revolutions 3,6] [--m 64]
@@ -53,7 +57,7 @@ constexpr int exit_usage = 2;
 void error(const std::string& msg) { std::cerr << "kelvin: error: " << msg << std::endl; }
 
 int cmd_run(const std::vector<std::string>& args, const std::string& config_path, const std::string& out_dir,
-            const std::vector<std::string>& sets, bool quiet, bool restart) {
+            const std::vector<std::string>& sets, bool quiet, bool restart, bool overwrite_checkpoint) {
   namespace fs = std::filesystem;
   // 1. Configuration: every problem is reported before anything runs or is written.
   kelvin::RunConfig cfg;
@@ -70,6 +74,18 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
   const fs::path checkpoint_path = fs::path(out_dir) / kelvin::checkpoint_file_name;
   // --restart: the checkpoint must be whole and belong to this configuration and binary.
   std::optional<kelvin::Checkpoint> resume;
+  if (!restart && !overwrite_checkpoint) {
+    // A checkpoint this run did not load would be replaced by its own checkpoints and deleted
+    // when it completes: it may be the only way to continue another, interrupted run.
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(checkpoint_path, ec))) {
+      error(checkpoint_path.string() +
+            " exists: it is an interrupted run's checkpoint, which this run would replace and then delete. "
+            "Continue that run with --restart (same case file and --set options), or pass "
+            "--overwrite-checkpoint to discard it, or choose another --out");
+      return exit_usage;
+    }
+  }
   if (restart) {
     try {
       std::error_code ec;
@@ -145,20 +161,58 @@ int cmd_run(const std::vector<std::string>& args, const std::string& config_path
   return exit_ok;
 }
 
+// The index of the `reference` subcommand in argv when it is the subcommand (only --threads N or
+// --threads=N may stand before it), else 0.
+int reference_position(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "reference") return i;
+    if (a == "--threads") ++i;
+    else if (a.rfind("--threads=", 0) != 0) return 0;
+  }
+  return 0;
+}
+
 int real_main(int argc, char** argv) {
   std::vector<std::string> args(argv, argv + argc);
-  // `kelvin reference ...` has its own option parser (reference/reference_cli.hpp).
-  if (argc > 1 && argv[1] == std::string("reference")) return kelvin::reference::reference_main(argc - 1, argv + 1);
+  // `kelvin reference ...` has its own option parser (reference/reference_cli.hpp); --threads N
+  // may stand before or after the subcommand there too, and is taken out before that parser.
+  if (int r = reference_position(argc, argv); r > 0) {
+    std::vector<char*> rest{argv[r]};
+    std::string threads_value;
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (i == r) continue;
+      if (a == "--threads" && i + 1 < argc) threads_value = argv[++i];
+      else if (a.rfind("--threads=", 0) == 0) threads_value = a.substr(10);
+      else rest.push_back(argv[i]);
+    }
+    if (!threads_value.empty()) {
+      try {
+        std::size_t used = 0;
+        const int n = std::stoi(threads_value, &used);
+        if (used != threads_value.size()) throw std::invalid_argument("");
+        kelvin::set_solver_threads(n);
+      } catch (const std::exception&) {
+        error("--threads " + threads_value + ": expected a whole number in [1, " + std::to_string(kelvin::kMaxThreads) +
+              "] (see kelvin --help)");
+        return exit_usage;
+      }
+    }
+    return kelvin::reference::reference_main(static_cast<int>(rest.size()), rest.data());
+  }
 
   CLI::App app{"kelvin: particle methods (SPH, HPM) on the rotating shallow-water equations, checked against "
                "Kelvin's circulation theorem.",
                "kelvin"};
-  app.require_subcommand(1);
+  app.require_subcommand(0, 1);
+  bool version = false;
+  app.add_flag("--version", version, "Print the version and the build (compiler, flags, build type) and exit");
   int threads = 0;
   app.add_option("--threads", threads,
                  "OpenMP threads of the solver loops, 1 to 256, before or after the subcommand (default: "
                  "OMP_NUM_THREADS if set, else 1). Results are bitwise reproducible for a given count and "
-                 "agree across counts to round-off (README: Determinism)")
+                 "agree across counts to round-off (docs/determinism.md)")
       ->check(CLI::Range(1, kelvin::kMaxThreads));
   app.fallthrough();  // subcommands pass --threads up to here, so `kelvin run CASE --threads 2` works
   app.footer("Exit codes: 0 success, 1 run or write failure, 2 bad command line or configuration.\n"
@@ -185,10 +239,15 @@ int real_main(int argc, char** argv) {
       ->type_name("KEY=VALUE");
   run->add_flag("-q,--quiet", quiet, "No progress line and no summary table (default: off)");
   bool restart = false;
-  run->add_flag("--restart", restart,
+  bool overwrite_checkpoint = false;
+  auto* restart_flag = run->add_flag("--restart", restart,
                 "Continue from DIR/checkpoint.bin (written every output.checkpoint_every steps and when SIGINT or "
                 "SIGTERM stops a run) to outputs bitwise identical to an uninterrupted run; the case file, --set "
                 "options and binary must be those of the interrupted run (default: off)");
+  run->add_flag("--overwrite-checkpoint", overwrite_checkpoint,
+                "Start from t = 0 even though DIR/checkpoint.bin exists, replacing it (without this a run refuses "
+                "such a DIR, exit 2; default: off)")
+      ->excludes(restart_flag);
 
   app.add_subcommand("keys", "Print every case-file key with its type, default, unit and allowed range (Markdown).");
   // Listed for --help only: `kelvin reference` is dispatched above, before this parser runs.
@@ -217,6 +276,14 @@ int real_main(int argc, char** argv) {
     return exit_usage;
   }
 
+  if (version) {
+    std::cout << kelvin::version_text();
+    return exit_ok;
+  }
+  if (app.get_subcommands().empty()) {
+    error("a subcommand is required: run, keys, reference, study or report (see kelvin --help)");
+    return exit_usage;
+  }
   if (app.got_subcommand("keys")) {
     std::cout << kelvin::config_keys_markdown();
     return exit_ok;
@@ -229,7 +296,7 @@ int real_main(int argc, char** argv) {
     study_cmd.args = args;
     return kelvin::study::run_study_command(study_cmd);
   }
-  return cmd_run(args, config_path, out_dir, sets, quiet, restart);
+  return cmd_run(args, config_path, out_dir, sets, quiet, restart, overwrite_checkpoint);
 }
 
 }  // namespace

@@ -135,6 +135,15 @@ nlohmann::json to_json(const Provenance& p) {
           {"date", p.date},                 {"host", p.host}};
 }
 
+std::string version_text() {
+  std::string out = std::string("kelvin ") + build::version + "\n";
+  out += "commit: " + git_commit(build::source_dir) + "\n";
+  out += std::string("compiler: ") + build::compiler + "\n";
+  out += "flags: " + one_line(build::flags) + "\n";
+  out += std::string("build_type: ") + build::build_type + "\n";
+  return out;
+}
+
 std::string provenance_comment_lines(const Provenance& p, std::string_view prefix) {
   const std::string pre(prefix);
   std::string out;

@@ -39,6 +39,10 @@ nlohmann::json to_json(const Provenance& p);
 // "unknown"; computed once per process. Checkpoints (solver/checkpoint.hpp) carry it.
 const std::string& executable_hash();
 
+// `kelvin --version`: "kelvin <version>" and one "key: value" line each for the commit, compiler,
+// flags and build type of this binary.
+std::string version_text();
+
 // One "<prefix>key: value" line per field, each ending in '\n' (newlines inside values become
 // spaces). The default prefix "# " suits CSV; Markdown headers may pass another.
 std::string provenance_comment_lines(const Provenance& p, std::string_view prefix = "# ");

@@ -443,6 +443,35 @@ TEST_F(CheckpointCli, BadRestartsAreRefused) {
   EXPECT_EQ(r.exit_code, 2) << "output.times differs, so does the configuration: " << r.err;
 }
 
+// A checkpoint the run did not load is never replaced or deleted: without --restart a folder
+// holding one (of any configuration, or not a checkpoint at all) is refused with exit 2 and left
+// as it was; --overwrite-checkpoint lets the run replace it (and remove it when it completes).
+TEST_F(CheckpointCli, ForeignCheckpointIsNeverDeleted) {
+  const std::string sets = " --set particles.n=32 --set hpm.grid=16 --set rings[0].M=64 --set rings[0].sample_M=[64]"
+                           " --set output.times=[0.1] -q";
+  const std::string caseq = shell_quote(two_vortex_toml().string());
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out);
+  const std::string foreign = "an interrupted run's checkpoint of another configuration";
+  kelvin::testing::write_text(out / "checkpoint.bin", foreign);
+  auto r = kelvin("run " + caseq + " --out " + shell_quote(out.string()) + sets);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("checkpoint.bin"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--restart"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--overwrite-checkpoint"), std::string::npos) << r.err;
+  EXPECT_EQ(read_file(out / "checkpoint.bin"), foreign);
+  EXPECT_FALSE(fs::exists(out / "summary.json")) << "the refused run wrote outputs";
+  // --restart and --overwrite-checkpoint contradict each other.
+  r = kelvin("run " + caseq + " --out " + shell_quote(out.string()) + sets + " --restart --overwrite-checkpoint");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(read_file(out / "checkpoint.bin"), foreign);
+  // Asked for: the run starts from t = 0 and, complete, needs no checkpoint.
+  r = kelvin("run " + caseq + " --out " + shell_quote(out.string()) + sets + " --overwrite-checkpoint");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "checkpoint.bin"));
+}
+
 }  // namespace
 
 namespace kelvin {

@@ -68,6 +68,28 @@ TEST_F(Cli, BadConfigurationsFailCleanlyAndWriteNothing) {
   }
 }
 
+// `kelvin --version` answers with the version and the build; no subcommand is its own error;
+// --threads may stand before `reference` (whose own parser does not know it).
+TEST_F(Cli, VersionAndSubcommandErrors) {
+  Result r = kelvin("--version");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("kelvin ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("compiler: "), std::string::npos) << r.out;
+  r = kelvin("");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("a subcommand is required"), std::string::npos) << r.err;
+  r = kelvin("frobnicate");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("frobnicate"), std::string::npos) << r.err;
+  r = kelvin("--threads 2 reference --help");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = kelvin("reference --help --threads=2");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = kelvin("--threads two reference --help");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--threads two"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, MissingCaseFile) {
   const fs::path out = dir_ / "out";
   const Result r = kelvin("run " + shell_quote((dir_ / "no_such_case.toml").string()) + " --out " + shell_quote(out.string()));
