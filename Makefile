@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 OUT   ?= out
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test gate sanitize fuzz reference study bench bench-pysph clean
+.PHONY: all deps configure build test gate sanitize fuzz reference study bench bench-pysph docs-keys clean
 
 # The studies of reports/ (issue 3): `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
@@ -98,6 +98,11 @@ bench: build
 # (needs Debian's python3-pysph: apt-get install -y python3-pysph). Writes reports/bench/pysph.md.
 bench-pysph: build
 	/usr/bin/python3 bench/pysph_compare.py --kelvin-bench $(BUILD)/bench/bench_sph --out reports/bench/pysph.md
+
+# docs/keys.md is the output of `kelvin keys` (Config.DocumentedKeyTableIsCurrent checks it).
+docs-keys: build
+	$(BUILD)/kelvin keys > docs/.keys.md.tmp
+	mv docs/.keys.md.tmp docs/keys.md
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)

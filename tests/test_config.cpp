@@ -412,18 +412,13 @@ TEST(Config, NamesMustBeValidUtf8) {
   EXPECT_EQ(kelvin::config_hash(c).size(), 16u);
 }
 
-TEST(Config, ReadmeKeyTableIsCurrent) {
-  // README.md embeds `kelvin keys` between markers; a key added or changed in the schema must
-  // be documented there too (regenerate: see the README section "Case-file keys").
-  std::ifstream in(std::filesystem::path(KELVIN_SOURCE_DIR) / "README.md");
-  ASSERT_TRUE(in) << "README.md not found";
+TEST(Config, DocumentedKeyTableIsCurrent) {
+  // docs/keys.md is the output of `kelvin keys`; a key added or changed in the schema must be
+  // documented there too (regenerate: make docs-keys).
+  std::ifstream in(std::filesystem::path(KELVIN_SOURCE_DIR) / "docs" / "keys.md");
+  ASSERT_TRUE(in) << "docs/keys.md not found";
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string begin = "<!-- BEGIN kelvin keys -->\n", end = "<!-- END kelvin keys -->";
-  const auto a = text.find(begin), b = text.find(end);
-  ASSERT_NE(a, std::string::npos);
-  ASSERT_NE(b, std::string::npos);
-  EXPECT_EQ(text.substr(a + begin.size(), b - a - begin.size()), kelvin::config_keys_markdown())
-      << "README.md's key table is stale: rerun `build/kelvin keys` into it";
+  EXPECT_EQ(text, kelvin::config_keys_markdown()) << "docs/keys.md is stale: run `make docs-keys`";
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 # Each figure script is called as
 #   gnuplot -e "dir='reports/circulation'" studies/figures/circulation.gp
 # and reads the study's plot_index.dat, plot_data.dat and energy_series.dat in `dir` (formats
-# in README.md, "Figures and the report"), writing <name>.png and its one-line caption
+# in docs/studies.md, "Figures and the report"), writing <name>.png and its one-line caption
 # <name>.txt into `dir`.
 if (!exists("dir")) dir = "."
 
