@@ -188,16 +188,6 @@ const std::vector<double>& ReferenceSnapshot::field(std::string_view name) const
   throw std::invalid_argument("reference snapshot: no field '" + std::string(name) + "' (h, u, v, q)");
 }
 
-std::string fnv1a64_hex(std::string_view bytes) {
-  std::uint64_t hsh = 1469598103934665603ull;
-  for (char c : bytes) {
-    hsh ^= static_cast<unsigned char>(c);
-    hsh *= 1099511628211ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(hsh));
-  return buf;
-}
 
 std::string snapshot_stem(double t) {
   char buf[64];

@@ -7,7 +7,7 @@
 //                      wall time and provenance
 //   ref_t<T>.json      one sidecar per output time T (printed with %.10g, e.g. ref_t6.json):
 //                      parameters, grid convention, field norms, diagnostics, provenance, and the
-//                      size and FNV-1a 64 checksum of the data file
+//                      size and FNV-1a 64 checksum of the data file (solver/hash.hpp)
 //   ref_t<T>.f64       the fields h, u, v, q on the m x m output grid, in that order, each m*m
 //                      raw little-endian IEEE float64, row-major index i*m + j, i along x;
 //                      node (i, j) is (x0 + i L/m, y0 + j L/m). m = 64: 131072 bytes.
@@ -25,6 +25,7 @@
 
 #include "reference/spectral_swe.hpp"
 #include "solver/config.hpp"
+#include "solver/hash.hpp"
 #include "solver/provenance.hpp"
 
 namespace kelvin::reference {
@@ -97,8 +98,5 @@ struct ReferenceSet {
 
 // Read index.json and every snapshot it lists.
 ReferenceSet load_reference(const std::filesystem::path& dir);
-
-// FNV-1a 64 of bytes, as 16 lower-case hex digits (the checksum stored in the sidecars).
-std::string fnv1a64_hex(std::string_view bytes);
 
 }  // namespace kelvin::reference

@@ -1,5 +1,6 @@
 // Checkpoint files: encoding, decoding with every length checked, identity checks.
 #include "solver/checkpoint.hpp"
+#include "solver/hash.hpp"
 
 #include <cstdint>
 #include <cstring>
@@ -22,14 +23,6 @@ constexpr std::uint32_t k_byte_order = 0x01020304u;
 constexpr std::size_t k_header = 8 + 4 + 4 + 8 + 8;
 constexpr std::uintmax_t k_max_file = std::uintmax_t(16) << 30;
 
-std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
 
 // size_t and long are the 64-bit std::uint64_t and std::int64_t on every supported platform.
 static_assert(std::is_same_v<std::size_t, std::uint64_t> && std::is_same_v<long, std::int64_t>,
@@ -242,7 +235,7 @@ std::string encode_checkpoint(const RunState& state, const CheckpointIdentity& i
   put(checkpoint_format_version);
   put(k_byte_order);
   put(static_cast<std::uint64_t>(w.bytes.size()));
-  put(fnv1a(w.bytes));
+  put(fnv1a64(w.bytes));
   out += w.bytes;
   return out;
 }
@@ -271,7 +264,7 @@ Checkpoint decode_checkpoint(std::string_view bytes, const std::string& source) 
   if (payload.size() != length)
     fail((payload.size() < length ? "truncated checkpoint: " : "corrupt checkpoint: ") +
          std::to_string(bytes.size()) + " bytes where the header announces " + std::to_string(k_header + length));
-  if (fnv1a(payload) != sum) fail("corrupt checkpoint: its checksum does not match its contents");
+  if (fnv1a64(payload) != sum) fail("corrupt checkpoint: its checksum does not match its contents");
   Reader r(payload, source);
   Checkpoint c;
   identity_fields(r, c.identity);

@@ -11,6 +11,7 @@
 // every key checked for name, type, finiteness and range -> context defaults -> cross-field
 // rules. The first problem found is thrown as a ConfigError; nothing is half-applied.
 #include "solver/config_io.hpp"
+#include "solver/hash.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/integrators.hpp"
 #include "solver/stability.hpp"
@@ -1331,15 +1332,7 @@ nlohmann::json config_to_json(const RunConfig& cfg) {
 }
 
 std::string config_hash(const RunConfig& cfg) {
-  const std::string s = config_to_json(cfg).dump();
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return fnv1a64_hex(config_to_json(cfg).dump());
 }
 
 std::string_view to_string(MethodKind k) { return k == MethodKind::hpm ? "hpm" : "sph"; }

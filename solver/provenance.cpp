@@ -1,5 +1,6 @@
 // Provenance of a run: command, commit, build, threads, date, host.
 #include "solver/provenance.hpp"
+#include "solver/hash.hpp"
 
 #include <array>
 #include <cstdint>
@@ -111,20 +112,15 @@ const std::string& executable_hash() {
   static const std::string h = [] {
     std::FILE* f = std::fopen("/proc/self/exe", "rb");
     if (!f) return std::string("unknown");
-    std::uint64_t acc = 0xcbf29ce484222325ull;
+    std::uint64_t acc = kFnv1aOffsetBasis;
     std::array<unsigned char, 1 << 16> buf;
     std::size_t n;
     while ((n = std::fread(buf.data(), 1, buf.size(), f)) > 0)
-      for (std::size_t i = 0; i < n; ++i) {
-        acc ^= buf[i];
-        acc *= 0x100000001b3ull;
-      }
+      acc = fnv1a64(std::string_view(reinterpret_cast<const char*>(buf.data()), n), acc);
     const bool bad = std::ferror(f) != 0;
     std::fclose(f);
     if (bad) return std::string("unknown");
-    char out[17];
-    std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(acc));
-    return std::string(out);
+    return hex64(acc);
   }();
   return h;
 }
