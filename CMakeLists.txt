@@ -14,15 +14,18 @@ option(KELVIN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KELVIN_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(KELVIN_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; `make fuzz`)" OFF)
 
-option(KELVIN_NATIVE "Compile for this machine's instruction set (-march=native)" ON)
+# Default: a portable binary (x86-64 baseline) whose SIMD kernels are built for SSE2, AVX2 and
+# AVX-512 and chosen at start (solver/simd/dispatch.hpp; KELVIN_SIMD=sse2|avx2|avx512 forces one).
+# KELVIN_NATIVE compiles everything, kernels included, for this machine only.
+option(KELVIN_NATIVE "Compile the whole program for this machine's instruction set (-march=native)" OFF)
 option(KELVIN_OPENMP "Run the particle loops on OpenMP threads" ON)
 
 # -fno-math-errno: sqrt/exp without errno handling vectorise (about 4x in kernel loops, see issue 5).
 # No -ffast-math: results must not depend on reassociation, and NaN checks must keep working.
-# -ffp-contract=fast: a * b + c becomes one fused multiply-add where the CPU has FMA (with
-# -march=native): about 1.3x in the spline kernels (issue 5), one rounding instead of two. The
-# bits then depend on the instruction set the build targets; results stay bitwise reproducible
-# for a given binary, configuration and thread count. KELVIN_FP_CONTRACT=off gives bits that
+# -ffp-contract=fast: a * b + c becomes one fused multiply-add where the target has FMA (the AVX2
+# and AVX-512 kernels, or everything with KELVIN_NATIVE): about 1.3x in the spline kernels, one
+# rounding instead of two. The bits then depend on the SIMD target (written to the provenance);
+# results stay bitwise reproducible for a given binary, target, configuration and thread count. KELVIN_FP_CONTRACT=off gives bits that
 # do not depend on -march (README: Determinism).
 set(KELVIN_FP_CONTRACT fast CACHE STRING "-ffp-contract= value: fast (fused multiply-adds) or off")
 set_property(CACHE KELVIN_FP_CONTRACT PROPERTY STRINGS fast off)

@@ -5,13 +5,15 @@
 // It is C^2, supported on [-2, 2], and its integer translates sum to one.
 #include <cmath>
 
+#include "solver/simd/types.hpp"
+
 namespace kelvin {
 
 struct CubicBSpline {
   static constexpr int width = 4;  // nodes touched per dimension
-  // Four doubles as one SIMD value (GCC/Clang vector extension: one AVX register, or two SSE2
+  // Four doubles as one SIMD value (solver/simd/types.hpp: one AVX register, or two SSE2
   // registers on a baseline x86-64 build). Element j belongs to node floor(s) - 1 + j.
-  typedef double v4d __attribute__((vector_size(32)));
+  using v4d = simd::v4d;
 
   static double value(double r) {
     const double a = std::abs(r);
@@ -48,14 +50,16 @@ struct CubicBSpline {
   // from expanding the four pieces above: w0 = (1-t)^3/6, w1 = 2/3 - t^2 + t^3/2,
   // w2 = 1/6 + t/2 + t^2/2 - t^3/2, w3 = t^3/6. The columns of C1..C3 sum to zero and C0's to
   // one, so sum_j w_j = 1 and sum_j dw_j = 0 up to round-off.
-  static v4d weights4(double t) {
+  // Always inlined: the kernels of every SIMD target (solver/simd/dispatch.hpp) compile it for
+  // their own instruction set, and no out-of-line copy exists for the linker to share.
+  [[gnu::always_inline]] static v4d weights4(double t) {
     constexpr v4d C0 = {1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0};
     constexpr v4d C1 = {-0.5, 0.0, 0.5, 0.0};
     constexpr v4d C2 = {0.5, -1.0, 0.5, 0.0};
     constexpr v4d C3 = {-1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0};
     return C0 + t * (C1 + t * (C2 + t * C3));
   }
-  static void weights4(double t, v4d& w, v4d& dw) {
+  [[gnu::always_inline]] static void weights4(double t, v4d& w, v4d& dw) {
     constexpr v4d C1 = {-0.5, 0.0, 0.5, 0.0};
     constexpr v4d D1 = {1.0, -2.0, 1.0, 0.0};     // 2 C2
     constexpr v4d D2 = {-0.5, 1.5, -1.5, 0.5};    // 3 C3

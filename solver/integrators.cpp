@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "solver/rotate_kernel.hpp"
+
 namespace kelvin {
 
 System::System(const Physics& ph, Model& mdl, Particles& p, Tracers& t, const Controls& c)
@@ -102,101 +104,7 @@ struct KickIn {
   double a;
 };
 
-// Eight doubles as one SIMD value (one AVX-512 register, two AVX ones otherwise), loaded and
-// stored unaligned through a vector type of doubles (aliasing doubles only).
-constexpr std::size_t kW = 8;
-typedef double v8d __attribute__((vector_size(64)));
-typedef long long v8l __attribute__((vector_size(64)));
-typedef double v8du __attribute__((vector_size(64), aligned(8)));
-inline v8d load8(const double* p) { return *reinterpret_cast<const v8du*>(p); }
-inline void store8(double* p, v8d v) { *reinterpret_cast<v8du*>(p) = v; }
-
-// Physics::wrap for coordinates at most one box outside: x - L k with k = floor(d / L) in
-// {-1, 0, 1}, d = x - x0, which for d in [-L, 2L) is k = (d >= L) - (d < 0) exactly (fl(d/L)
-// crosses an integer exactly where d/L does there), without the division. Eight coordinates at
-// once as SIMD values (GCC's vectoriser does not turn the scalar form into selects).
-// `far` gets lanes set where d lies outside that range (a particle that crossed more than a box
-// in one step, or NaN); the caller then folds its range again with Physics::wrap.
-
-inline v8d fold_once8(v8d x, double x0, double L, v8l& far) {
-  const v8d d = x - x0;
-  far |= ~((d >= -L) & (d < 2 * L));
-  const v8d one = v8d{} + 1.0, zero = v8d{};
-  const v8d k = ((d >= L) ? one : zero) - ((d < 0) ? one : zero);
-  return x - L * k;
-}
-
-struct RotateCoeffs {
-  double a, c, s, S, C;  // kick a = tau c0; rotation c, s; drift S, C (rotate_set)
-  double L, x0, y0;      // the box, when wrapping
-};
-
-// Eight particles of the sweep: kick (when Kick), drift-rotate, fold (when Wrap).
-template <bool Kick, bool Wrap>
-inline void rotate8(double* x, double* y, double* u, double* v, const double* gx, const double* gy,
-                    const RotateCoeffs& k, v8l& far) {
-  v8d U = load8(u), V = load8(v);
-  if constexpr (Kick) {
-    U -= k.a * load8(gx);
-    V -= k.a * load8(gy);
-  }
-  const v8d X = load8(x) + (k.S * U + k.C * V), Y = load8(y) + (-k.C * U + k.S * V);
-  if constexpr (Wrap) {
-    store8(x, fold_once8(X, k.x0, k.L, far));
-    store8(y, fold_once8(Y, k.y0, k.L, far));
-  } else {
-    store8(x, X);
-    store8(y, Y);
-  }
-  store8(u, k.c * U + k.s * V);
-  store8(v, -k.s * U + k.c * V);
-}
-
-// Particles [i0, i1) of the sweep of rotate_set, eight at a time from i0. The last (i1 - i0) mod 8
-// go through rotate8 too, padded with copies of the last particle, so every particle takes the
-// same operations whatever the ranges. With Wrap, a range in which a particle crossed more than
-// a box is folded again by Physics::wrap (which leaves the others as they are).
-template <bool Kick, bool Wrap>
-void rotate_range(std::size_t i0, std::size_t i1, double* px, double* py, double* pu, double* pv,
-                  const double* gx, const double* gy, const RotateCoeffs& k, const Physics* wrap) {
-  v8l far = {};
-  std::size_t i = i0;
-  for (; i + kW <= i1; i += kW)
-    rotate8<Kick, Wrap>(px + i, py + i, pu + i, pv + i, Kick ? gx + i : nullptr, Kick ? gy + i : nullptr,
-                        k, far);
-  if (i < i1) {
-    double t[6][kW];
-    double* const src[6] = {px, py, pu, pv, const_cast<double*>(gx), const_cast<double*>(gy)};
-    const int arrays = Kick ? 6 : 4;
-    for (int a = 0; a < arrays; ++a)
-      for (std::size_t j = 0; j < kW; ++j) t[a][j] = src[a][std::min(i + j, i1 - 1)];
-    rotate8<Kick, Wrap>(t[0], t[1], t[2], t[3], t[4], t[5], k, far);
-    for (int a = 0; a < 4; ++a)
-      for (std::size_t j = 0; i + j < i1; ++j) src[a][i + j] = t[a][j];
-  }
-  if constexpr (Wrap) {
-    long long any = 0;
-    for (std::size_t j = 0; j < kW; ++j) any |= far[j];
-    if (any)
-      for (std::size_t j = i0; j < i1; ++j) {
-        px[j] = wrap->wrap_x(px[j]);
-        py[j] = wrap->wrap_y(py[j]);
-      }
-  }
-}
-
-// The whole set, in ranges of 1024 shared among the threads.
-template <bool Kick, bool Wrap>
-void rotate_sweep(std::size_t n, double* px, double* py, double* pu, double* pv, const double* gx,
-                  const double* gy, const RotateCoeffs& k, const Physics* wrap) {
-  constexpr std::size_t kRange = 1024;
-  const auto ranges = static_cast<std::ptrdiff_t>((n + kRange - 1) / kRange);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::ptrdiff_t r = 0; r < ranges; ++r) {
-    const std::size_t i0 = static_cast<std::size_t>(r) * kRange;
-    rotate_range<Kick, Wrap>(i0, std::min(n, i0 + kRange), px, py, pu, pv, gx, gy, k, wrap);
-  }
-}
+// The sweep itself, as SIMD kernels, is in rotate_kernel.{hpp,cpp} (rotate_range, rotate_sweep).
 
 RotateCoeffs rotate_coeffs(double tau, double f0, const Physics* wrap, const KickIn* kick) {
   const double th = f0 * tau;

@@ -37,6 +37,7 @@
 #include "solver/progress.hpp"
 #include "solver/interrupt.hpp"
 #include "solver/provenance.hpp"
+#include "solver/simd/dispatch.hpp"
 #include "solver/stability.hpp"
 #include "reference/reference_cli.hpp"
 #include "studies/report.hpp"
@@ -214,6 +215,12 @@ int real_main(int argc, char** argv) {
     kelvin::set_solver_threads(threads);
   } catch (const std::invalid_argument& e) {
     error(std::string(e.what()) + " (see kelvin --help)");
+    return exit_usage;
+  }
+  try {
+    kelvin::simd::kernels();  // a bad KELVIN_SIMD is refused before anything is written
+  } catch (const kelvin::simd::TargetError& e) {
+    error(e.what());
     return exit_usage;
   }
 

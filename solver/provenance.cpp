@@ -12,6 +12,7 @@
 #endif
 
 #include "kelvin/build_info.hpp"
+#include "solver/simd/dispatch.hpp"
 
 namespace kelvin {
 namespace {
@@ -132,7 +133,7 @@ const std::string& executable_hash() {
 nlohmann::json to_json(const Provenance& p) {
   return {{"command_line", p.command_line}, {"commit", p.commit}, {"compiler", p.compiler},
           {"flags", p.flags},               {"build_type", p.build_type}, {"threads", p.threads},
-          {"date", p.date},                 {"host", p.host}};
+          {"date", p.date},                 {"host", p.host}, {"simd_target", simd::target_name()}};
 }
 
 std::string provenance_comment_lines(const Provenance& p, std::string_view prefix) {
@@ -147,6 +148,7 @@ std::string provenance_comment_lines(const Provenance& p, std::string_view prefi
   line("threads", std::to_string(p.threads));
   line("date", p.date);
   line("host", p.host);
+  line("simd_target", simd::target_name());  // the kernels' instruction set (solver/simd/dispatch.hpp)
   return out;
 }
 

@@ -1,38 +1,42 @@
-// Gathering from the periodic cubic B-spline grid (paper section 5, METHOD 2): interpolation
-// and the analytic gradient, four points at a time. See spline_grid.hpp.
-#include <algorithm>
-#include <cstdint>
+// Gathering from the periodic cubic B-spline grid (paper section 5, docs/method.md section 2
+// steps 3 and 4): interpolation and the analytic gradient, four points at a time. Compiled once
+// per SIMD target (solver/simd/simd.hpp); SplineGrid calls the chosen target's copy. See
+// spline_grid.hpp for the layout and the threading, spline_plain.cpp for the point-by-point
+// reference these kernels are tested against.
+#include <cmath>
+#include <cstddef>
 #include <cstring>
-#include <stdexcept>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
-#include "solver/spline_grid.hpp"
-#include "solver/spline_kernels.hpp"
+#include "solver/simd/stencil.hpp"
 
-namespace kelvin {
+namespace kelvin::KELVIN_SIMD_NS {
 
-using namespace spline_detail;
+using spline_detail::GridGeometry;
+using spline_detail::kParallelMinPoints;
+using spline_detail::MoveCallback;
 
 namespace {
 
 // The moved ranges of a gradient sweep with a move: 128 blocks of four, 512 points.
 constexpr std::ptrdiff_t kMoveBlocks = 128;
 
-// The one-point-at-a-time gathers' loop: point(k, off, tx, ty) for every point k that
-// locate(k, off, tx, ty) finds, on the threads (each point on one); for the others
-// non_finite(k). True when some point was not finite.
-template <class Locate, class Point, class NonFinite>
-bool each_point(std::size_t n, Locate locate, Point point, NonFinite non_finite) {
+// The one-point-at-a-time gathers' loop: point(k, off, tx, ty) for every point k that has a
+// stencil, on the threads (each point on one); for the others non_finite(k). True when some
+// point was not finite.
+template <class Point, class NonFinite>
+bool each_point(const GridGeometry& g, const double* x, const double* y, std::size_t n, Point point,
+                NonFinite non_finite) {
   const auto N = static_cast<std::ptrdiff_t>(n);
   bool bad = false;
 #pragma omp parallel for schedule(static) reduction(|| : bad) if (n >= kParallelMinPoints)
   for (std::ptrdiff_t k = 0; k < N; ++k) {
     std::size_t off;
     double tx, ty;
-    if (!locate(k, off, tx, ty)) {
+    if (!spline_detail::stencil(g, x[k], y[k], off, tx, ty)) {
       bad = true;
       non_finite(k);
       continue;
@@ -46,11 +50,11 @@ bool each_point(std::size_t n, Locate locate, Point point, NonFinite non_finite)
 
 // hbar(X_k) = sum_a sum_b g[ix+a][iy+b] wx[a] wy[b]: the four rows weighted by wx, then the
 // 4-vector dotted with wy.
-void SplineGrid::interpolate(const double* gp, std::span<const double> x,
-                             std::span<const double> y, std::span<double> out) const {
-  const std::size_t np = static_cast<std::size_t>(np_);
-  const bool bad = each_point(
-      x.size(), [&](std::ptrdiff_t k, std::size_t& off, double& tx, double& ty) { return stencil(x[k], y[k], off, tx, ty); },
+bool interpolate(const GridGeometry& g, const double* gp, const double* x, const double* y, std::size_t N,
+                 double* out) {
+  const std::size_t np = static_cast<std::size_t>(g.np);
+  return each_point(
+      g, x, y, N,
       [&](std::ptrdiff_t k, std::size_t off, double tx, double ty) {
         const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
         const double* base = gp + off;
@@ -59,7 +63,23 @@ void SplineGrid::interpolate(const double* gp, std::span<const double> x,
         out[k] = hsum(r * wy);
       },
       [&](std::ptrdiff_t k) { out[k] = NAN; });
-  if (bad) throw_non_finite();
+}
+
+bool interpolate2(const GridGeometry& g, const double* ap, const double* bp, const double* x, const double* y,
+                  std::size_t N, double* a, double* b) {
+  const std::size_t np = static_cast<std::size_t>(g.np);
+  return each_point(
+      g, x, y, N,
+      [&](std::ptrdiff_t k, std::size_t off, double tx, double ty) {
+        const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
+        v4d ra = wx[0] * load4(ap + off), rb = wx[0] * load4(bp + off);
+        for (std::size_t i = 1; i < 4; ++i) {
+          ra += wx[i] * load4(ap + off + i * np);
+          rb += wx[i] * load4(bp + off + i * np);
+        }
+        hsum2(ra * wy, rb * wy, a[k], b[k]);
+      },
+      [&](std::ptrdiff_t k) { a[k] = b[k] = NAN; });
 }
 
 // grad hbar(X_k) = dx^-1 sum_ab g[ix+a][iy+b] (B'(.)_a B(.)_b, B(.)_a B'(.)_b).
@@ -72,15 +92,18 @@ struct GradTerms {
   v4d px, py;
 };
 
-// The four sums (v0 + v1) + (v2 + v3) of v[0..3] as one vector, each summed like hsum.
-inline v4d transpose4_sums(const v4d v[4]) {
-  const v4d a = __builtin_shufflevector(v[0], v[1], 0, 4, 2, 6) + __builtin_shufflevector(v[0], v[1], 1, 5, 3, 7);
-  const v4d b = __builtin_shufflevector(v[2], v[3], 0, 4, 2, 6) + __builtin_shufflevector(v[2], v[3], 1, 5, 3, 7);
-  return __builtin_shufflevector(a, b, 0, 1, 4, 5) + __builtin_shufflevector(a, b, 2, 3, 6, 7);
+inline GradTerms grad_terms(const double* base, std::size_t np, double tx, double ty) {
+  v4d wx, dwx, wy, dwy;
+  CubicBSpline::weights4(tx, wx, dwx);
+  CubicBSpline::weights4(ty, wy, dwy);
+  const v4d r0 = load4(base), r1 = load4(base + np), r2 = load4(base + 2 * np), r3 = load4(base + 3 * np);
+  const v4d ax = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
+  const v4d ay = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
+  return {ax * wy, ay * dwy};
 }
 
-// Two points' stencils side by side (point p in lanes 0-3, q in lanes 4-7): every lane does
-// the arithmetic of the 4-wide code (grad_terms), the same operations in the same order.
+// Two points' stencils side by side (point p in lanes 0-3, q in lanes 4-7), for AVX-512: every
+// lane does the arithmetic of grad_terms, the same operations in the same order.
 // tx, ty: the offsets of p in lanes 0-3 and of q in lanes 4-7.
 inline void grad_terms2(const double* bp, const double* bq, std::size_t np, v8d tx, v8d ty, v8d& px,
                         v8d& py) {
@@ -95,52 +118,28 @@ inline void grad_terms2(const double* bp, const double* bq, std::size_t np, v8d 
   py = ay * dwy;
 }
 
-// (gx0..3, gy0..3): the sums (v0 + v1) + (v2 + v3) of the four points' px and py, as hsum.
-inline v8d pair_sums(v8d px01, v8d px23, v8d py01, v8d py23) {
-  const v8d ex = __builtin_shufflevector(px01, px23, 0, 2, 4, 6, 8, 10, 12, 14) +
-                 __builtin_shufflevector(px01, px23, 1, 3, 5, 7, 9, 11, 13, 15);
-  const v8d ey = __builtin_shufflevector(py01, py23, 0, 2, 4, 6, 8, 10, 12, 14) +
-                 __builtin_shufflevector(py01, py23, 1, 3, 5, 7, 9, 11, 13, 15);
-  return __builtin_shufflevector(ex, ey, 0, 2, 4, 6, 8, 10, 12, 14) +
-         __builtin_shufflevector(ex, ey, 1, 3, 5, 7, 9, 11, 13, 15);
-}
-
-inline GradTerms grad_terms(const double* base, std::size_t np, double tx, double ty) {
-  v4d wx, dwx, wy, dwy;
-  CubicBSpline::weights4(tx, wx, dwx);
-  CubicBSpline::weights4(ty, wy, dwy);
-  const v4d r0 = load4(base), r1 = load4(base + np), r2 = load4(base + 2 * np), r3 = load4(base + 3 * np);
-  const v4d ax = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
-  const v4d ay = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
-  return {ax * wy, ay * dwy};
-}
-
 }  // namespace
 
-void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span<const double> y,
-                          std::span<double> gx, std::span<double> gy, GridKick kick,
-                          const MoveRange* move) const {
-  double* const ku = kick.u;
-  double* const kv = kick.v;
-  const double ka = kick.a;
-  const std::size_t N = x.size();
+bool gradient(const GridGeometry& g, const double* gp, const double* x, const double* y, std::size_t N,
+              double* gx, double* gy, double* ku, double* kv, double ka, const MoveCallback* move) {
   const auto blocks = static_cast<std::ptrdiff_t>(N / 4);
-  const std::size_t np = static_cast<std::size_t>(np_);
-  const double inv_dx = inv_dx_;
+  const std::size_t np = static_cast<std::size_t>(g.np);
+  const double inv_dx = g.inv_dx;
   const v4d nan4 = {NAN, NAN, NAN, NAN};
   bool bad = false;
-  // One block of four points whose stencils are known.
+  // One block of four points whose stencils are known. With AVX-512 two points share one v8d;
+  // elsewhere each point is one v4d (grad_terms): lane for lane the same arithmetic.
   auto block = [&](std::size_t k0, unsigned good, const std::size_t off[4], v4d tx, v4d ty) {
-    if (good == 0xFu) {
+    if (kPairStencils && good == 0xFu) {
       v8d px01, py01, px23, py23;
       grad_terms2(gp + off[0], gp + off[1], np, spread_lanes<0, 1>(tx), spread_lanes<0, 1>(ty), px01, py01);
       grad_terms2(gp + off[2], gp + off[3], np, spread_lanes<2, 3>(tx), spread_lanes<2, 3>(ty), px23, py23);
-      const v8d g = pair_sums(px01, px23, py01, py23) * inv_dx;
-      store4(gx.data() + k0, low(g));
-      store4(gy.data() + k0, high(g));
+      const v8d s = pair_sums(px01, px23, py01, py23) * inv_dx;
+      store4(gx + k0, low(s));
+      store4(gy + k0, high(s));
       if (ku) {
-        store4(ku + k0, load4(ku + k0) - ka * low(g));
-        store4(kv + k0, load4(kv + k0) - ka * high(g));
+        store4(ku + k0, load4(ku + k0) - ka * low(s));
+        store4(kv + k0, load4(kv + k0) - ka * high(s));
       }
       return true;
     }
@@ -157,8 +156,8 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
       py[p] = t.py;
     }
     const v4d sx = transpose4_sums(px) * inv_dx, sy = transpose4_sums(py) * inv_dx;
-    store4(gx.data() + k0, sx);
-    store4(gy.data() + k0, sy);
+    store4(gx + k0, sx);
+    store4(gy + k0, sy);
     if (ku) {
       store4(ku + k0, load4(ku + k0) - ka * sx);
       store4(kv + k0, load4(kv + k0) - ka * sy);
@@ -177,16 +176,16 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
     const std::ptrdiff_t b0 = blocks * t / T, b1 = blocks * (t + 1) / T;
     // With `move`, the thread's blocks go in ranges of kMoveBlocks: each is moved, then gathered
     // while its points are still in L1 (the look-ahead stays inside the range).
-    const std::ptrdiff_t step = move ? kMoveBlocks : std::max<std::ptrdiff_t>(b1 - b0, 1);
+    const std::ptrdiff_t step = move ? kMoveBlocks : (b1 - b0 > 1 ? b1 - b0 : 1);
     for (std::ptrdiff_t c0 = b0; c0 < b1; c0 += step) {
-      const std::ptrdiff_t c1 = std::min(b1, c0 + step);
+      const std::ptrdiff_t c1 = c0 + step < b1 ? c0 + step : b1;
       if (move) (*move)(static_cast<std::size_t>(c0) * 4, static_cast<std::size_t>(c1) * 4);
       std::size_t off[4], offn[4] = {};
       v4d tx, ty, txn = {}, tyn = {};
-      unsigned good = stencil4(x.data() + 4 * c0, y.data() + 4 * c0, off, tx, ty);
+      unsigned good = stencil4(g, x + 4 * c0, y + 4 * c0, off, tx, ty);
       for (std::ptrdiff_t blk = c0; blk < c1; ++blk) {
         const std::size_t k0 = static_cast<std::size_t>(blk) * 4;
-        const unsigned goodn = blk + 1 < c1 ? stencil4(x.data() + k0 + 4, y.data() + k0 + 4, offn, txn, tyn) : 0u;
+        const unsigned goodn = blk + 1 < c1 ? stencil4(g, x + k0 + 4, y + k0 + 4, offn, txn, tyn) : 0u;
         if (!block(k0, good, off, tx, ty)) bad = true;
         good = goodn;
         std::memcpy(off, offn, sizeof off);
@@ -199,7 +198,7 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
   for (std::size_t k = static_cast<std::size_t>(blocks) * 4; k < N; ++k) {
     std::size_t off;
     double tx, ty;
-    if (!stencil(x[k], y[k], off, tx, ty)) {
+    if (!spline_detail::stencil(g, x[k], y[k], off, tx, ty)) {
       bad = true;
       gx[k] = gy[k] = NAN;
       continue;
@@ -214,26 +213,7 @@ void SplineGrid::gradient(const double* gp, std::span<const double> x, std::span
       kv[k] -= ka * gy[k];
     }
   }
-  if (bad) throw_non_finite();
+  return bad;
 }
 
-void SplineGrid::interpolate2(const double* ap, const double* bp, std::span<const double> x,
-                              std::span<const double> y, std::span<double> a,
-                              std::span<double> b) const {
-  const std::size_t np = static_cast<std::size_t>(np_);
-  const bool bad = each_point(
-      x.size(), [&](std::ptrdiff_t k, std::size_t& off, double& tx, double& ty) { return stencil(x[k], y[k], off, tx, ty); },
-      [&](std::ptrdiff_t k, std::size_t off, double tx, double ty) {
-        const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
-        v4d ra = wx[0] * load4(ap + off), rb = wx[0] * load4(bp + off);
-        for (int i = 1; i < 4; ++i) {
-          ra += wx[i] * load4(ap + off + i * np);
-          rb += wx[i] * load4(bp + off + i * np);
-        }
-        hsum2(ra * wy, rb * wy, a[k], b[k]);
-      },
-      [&](std::ptrdiff_t k) { a[k] = b[k] = NAN; });
-  if (bad) throw_non_finite();
-}
-
-}  // namespace kelvin
+}  // namespace kelvin::KELVIN_SIMD_NS

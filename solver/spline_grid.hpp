@@ -8,13 +8,15 @@
 // a padded (n+3)^2 copy, padded index P = i + 1 for i in [-1, n+1], so every 4x4 stencil is
 // contiguous and unfolded; fold_padded / fill_padded convert to and from the n^2 layout.
 //
-// Speed (issue 5): the four weights of a direction are one 4-wide SIMD polynomial
-// (CubicBSpline::weights4), two points' weights one 8-wide one; a stencil row is one 4-wide load
-// or store. Points are located four at a time (cells4), the next four while the current ones
-// are finished. The gradient (spline_gather.cpp) takes two points per 8-wide vector and one
-// transposed reduction for four; spreading (spline_spread.cpp) keeps a window of 4 x 8 nodes in
+// Speed: the kernels (spline_spread.cpp, spline_gather.cpp) are compiled once per SIMD target
+// and run on the one chosen at start (solver/simd/dispatch.hpp). The four weights of a
+// direction are one 4-wide SIMD polynomial (CubicBSpline::weights4); a stencil row is one 4-wide
+// load or store. Points are located four at a time (simd/stencil.hpp's cells4), the next four
+// while the current ones are finished. The gradient takes one transposed reduction for four
+// points, on AVX-512 two points per 8-wide vector; spreading keeps a window of 4 x 8 nodes in
 // registers and can move each range of points just before spreading it (MoveRange). Every
-// point and node still gets the arithmetic of the one-point-at-a-time loops, in the same order.
+// point and node still gets the arithmetic of the one-point-at-a-time loops, in the same order;
+// spline_plain.hpp has those loops, as the paper writes them, for the tests.
 // Spreading, gathering and interpolating run on OpenMP threads when the build has OpenMP:
 //   - gathers: every point is computed by one thread, so results do not depend on the thread
 //     count at all;
@@ -30,6 +32,10 @@
 #include <vector>
 
 namespace kelvin {
+
+namespace spline_detail {
+struct GridGeometry;
+}
 
 // The optional move riding along a spread: called as move(k0, k1) on consecutive ranges that
 // cover the points exactly once, each just before the points k0..k1-1 are read (on the thread
@@ -85,25 +91,12 @@ class SplineGrid {
                     std::span<const double> y, std::span<double> a, std::span<double> b) const;
 
  private:
-  // The stencil of the point (x, y): offset of its first node on the padded grid and the
-  // offsets t in [0, 1) of each direction; false when a coordinate is not finite.
-  bool stencil(double x, double y, std::size_t& off, double& tx, double& ty) const;
-  // The same as node indices: the point's cell (ix, iy) in [0, n)^2 and the offsets.
-  bool cell(double x, double y, int& ix, int& iy, double& tx, double& ty) const;
-  // cell() for the four points x[0..3], y[0..3] as SIMD values (bit p of the result: point p
-  // is finite; its lanes are valid only then).
-  typedef double v4d __attribute__((vector_size(32)));
-  typedef long long v4l __attribute__((vector_size(32)));
-  unsigned cells4(const double* x, const double* y, v4l& ix, v4l& iy, v4d& tx, v4d& ty) const;
-  // The stencils of the four points x[0..3], y[0..3] at once (SIMD when all four lie inside
-  // the box, stencil() per point otherwise), with the same values stencil() gives. Bit p of
-  // the result is set when point p is finite; off[p], tx[p], ty[p] are valid only then.
-  unsigned stencil4(const double* x, const double* y, std::size_t off[4], v4d& tx, v4d& ty) const;
-
-  template <int F>
-  void spread_impl(std::span<const double> x, std::span<const double> y, std::span<const double> m,
-                   const double* u, const double* v, double scale, double* const out[],
-                   const MoveRange* move);
+  // The kernels' view of the grid (spline_kernels.hpp).
+  spline_detail::GridGeometry geometry() const;
+  // spread and spread3: F = 1 or 3 fields through the chosen SIMD target's kernel, then the
+  // per-chunk accumulators summed in chunk order and folded into out[f].
+  void spread_fields(int F, std::span<const double> x, std::span<const double> y, std::span<const double> m,
+                     const double* u, const double* v, double scale, double* const out[], const MoveRange* move);
 
   int n_, np_;
   double dx_, inv_dx_, x0_, y0_;

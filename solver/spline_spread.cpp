@@ -1,35 +1,21 @@
 // Spreading onto the periodic cubic B-spline grid (eq. 5.1 and the PV moments; paper section 5,
-// METHOD 2): per-chunk accumulators and the register window. See spline_grid.hpp.
-#include <algorithm>
-#include <cstdint>
+// docs/method.md section 2 step 1): per-chunk accumulators and the register window. Compiled
+// once per SIMD target (solver/simd/simd.hpp); SplineGrid calls the chosen target's copy and
+// sums the chunks. See spline_grid.hpp, and spline_plain.cpp for the point-by-point reference.
+#include <cstddef>
 #include <cstring>
-#include <stdexcept>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
 
-#include "solver/spline_grid.hpp"
-#include "solver/spline_kernels.hpp"
+#include "solver/simd/stencil.hpp"
 
-namespace kelvin {
+namespace kelvin::KELVIN_SIMD_NS {
 
-using namespace spline_detail;
-
-namespace {
-
-int chunk_count(std::size_t points) {
-#ifdef _OPENMP
-  if (points >= kParallelMinPoints) return std::max(1, omp_get_max_threads());
-#endif
-  (void)points;
-  return 1;
-}
-
-}  // namespace
+using spline_detail::GridGeometry;
+using spline_detail::kMoveRange;
+using spline_detail::MoveCallback;
 
 namespace {
 
@@ -54,26 +40,12 @@ constexpr v8d kCy[4][4] = {
      {0, 0, 0, 0.5, -1.0, 0.5, 0.0, 0},
      {0, 0, 0, -1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0, 0}}};
 
+#if defined(__AVX512F__)
 // kPlace[h][r]: the shuffle of lanes 4h..4h+3 of a pair to lanes r..r+3 of a window, lane 8
-// (the first of a zero vector) everywhere else.
-typedef long long v8l __attribute__((vector_size(64)));
+// (the first of a zero vector) everywhere else (simd.hpp's place()).
 constexpr v8l kPlace[2][4] = {{{0, 1, 2, 3, 8, 8, 8, 8}, {8, 0, 1, 2, 3, 8, 8, 8}, {8, 8, 0, 1, 2, 3, 8, 8}, {8, 8, 8, 0, 1, 2, 3, 8}},
                               {{4, 5, 6, 7, 8, 8, 8, 8}, {8, 4, 5, 6, 7, 8, 8, 8}, {8, 8, 4, 5, 6, 7, 8, 8}, {8, 8, 8, 4, 5, 6, 7, 8}}};
-// Lane j of the result: lane idx[j] of v, or 0 where idx[j] is 8 (the kPlace shuffles). One
-// two-source permute on AVX-512 (GCC and Clang); lane by lane otherwise.
-inline v8d place(v8d v, v8l idx) {
-#if defined(__AVX512F__)
-  return reinterpret_cast<v8d>(_mm512_permutex2var_pd(reinterpret_cast<__m512d>(v), reinterpret_cast<__m512i>(idx),
-                                                      _mm512_setzero_pd()));
-#else
-  v8d r;
-  for (int j = 0; j < 8; ++j) r[j] = idx[j] < 8 ? v[idx[j]] : 0.0;
-  return r;
 #endif
-}
-// Lane A of v in all eight lanes.
-template <int A>
-inline v8d lane_all(v8d v) { return __builtin_shufflevector(v, v, A, A, A, A, A, A, A, A); }
 
 template <int F>
 struct SpreadWindow {
@@ -81,7 +53,7 @@ struct SpreadWindow {
   double* acc[F];
   std::size_t sw;
   std::size_t cur = kNone;  // offset of the window: row ix, column 4 floor(iy / 4)
-  v8d rows[F][4];
+  v8d rows[F][4] = {};
 
   SpreadWindow(double* const a[F], std::size_t row_width) : sw(row_width) {
     for (int f = 0; f < F; ++f) acc[f] = a[f];
@@ -106,6 +78,7 @@ struct SpreadWindow {
         rows[f][r] = pair_load(p, p + 4);
       }
   }
+#if defined(__AVX512F__)
   // F = 1, the point in lanes H..H+3 of a pair: qwx = q weights4(tx) and wy = weights4(ty),
   // computed for the two points of the pair at once (weights8). Its y weights are moved to
   // lanes r..r+3 of window w, zeros elsewhere (kPlace): the values add() would add.
@@ -118,6 +91,7 @@ struct SpreadWindow {
     rows[0][2] += lane_all<H + 2>(qwx) * wys;
     rows[0][3] += lane_all<H + 3>(qwx) * wys;
   }
+#endif
   // Adds the point of cell (ix, iy) with offsets tx, ty and charges q (and qu, qv when F = 3):
   // its window w = ix sw + 4 floor(iy / 4) and lane r = iy mod 4.
   void add(std::size_t w, int r, double tx, double ty, double q, double qu, double qv) {
@@ -161,44 +135,42 @@ struct SpreadWindow {
 // an earlier store wrote (no partly overlapping, unforwardable stores, which is what a plain
 // read-modify-write of unaligned stencil rows runs into). Each node receives the same
 // contributions in the same order as point-by-point accumulation: the sums are the same.
+namespace {
+
 template <int F>
-void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> y,
-                             std::span<const double> m, const double* u, const double* v,
-                             double scale, double* const out[], const MoveRange* move) {
-  const std::size_t N = x.size();
-  const std::size_t sw = static_cast<std::size_t>(4 * ((n_ - 1) / 4) + 8);
-  const std::size_t as = static_cast<std::size_t>(np_) * sw;  // one accumulator, (n+3) rows
-  const int chunks = chunk_count(N);
-  acc_.resize(static_cast<std::size_t>(F) * chunks * as + 8);
-  // 64-byte aligned start, so that the blocks of 4 never straddle a cache line.
-  double* const acc0 = acc_.data() + ((64 - reinterpret_cast<std::uintptr_t>(acc_.data()) % 64) % 64) / sizeof(double);
+bool spread_impl(const GridGeometry& g, const double* x, const double* y, const double* m, const double* u,
+                 const double* v, std::size_t N, double scale, double* acc0, std::size_t sw, int chunks,
+                 const MoveCallback* move) {
+  const std::size_t as = static_cast<std::size_t>(g.np) * sw;  // one accumulator, (n+3) rows
   bool bad = false;
 #pragma omp parallel for schedule(static, 1) num_threads(chunks) reduction(|| : bad) if (chunks > 1)
   for (int c = 0; c < chunks; ++c) {
     double* acc[F];
     for (int f = 0; f < F; ++f) {
       acc[f] = acc0 + (static_cast<std::size_t>(c) * F + f) * as;
-      std::fill(acc[f], acc[f] + as, 0.0);
+      for (std::size_t i = 0; i < as; ++i) acc[f][i] = 0.0;
     }
     const std::size_t k0 = N * c / chunks, k1 = N * (c + 1) / chunks;
-    const double* const px = x.data();
-    const double* const py = y.data();
-    const double* const pm = m.data();
+    const double* const px = x;
+    const double* const py = y;
+    const double* const pm = m;
     SpreadWindow<F> win(acc, sw);
-    const long long swl = static_cast<long long>(sw);
+    const int swi = static_cast<int>(sw);
     for (std::size_t k = k0; k < k1;) {
       // The points of a range of kMoveRange are moved (when `move`) and then spread, while they
       // are still in L1. The block boundaries of four are those of a spread without `move`.
-      const std::size_t e = move ? std::min(k1, k + kMoveRange) : k1;
+      const std::size_t e = move ? (k1 - k < kMoveRange ? k1 : k + kMoveRange) : k1;
       if (move) (*move)(k, e);
       // The next block's cells are located while the current block is added (as in gradient).
-      v4l jx = {}, jy = {}, jxn = {}, jyn = {};
+      v4i jx = {}, jy = {}, jxn = {}, jyn = {};
       v4d tx = {}, ty = {}, txn = {}, tyn = {};
-      unsigned good = k + 4 <= e ? cells4(px + k, py + k, jx, jy, tx, ty) : 0u;
+      unsigned good = k + 4 <= e ? cells4(g, px + k, py + k, jx, jy, tx, ty) : 0u;
       for (; k + 4 <= e; k += 4) {
-        const unsigned goodn = k + 8 <= e ? cells4(px + k + 4, py + k + 4, jxn, jyn, txn, tyn) : 0u;
-        // The windows (row ix, block 4 floor(iy / 4)) and lanes iy mod 4 of the four points.
-        const v4l wv = jx * swl + (jy & ~3LL), rv = jy & 3LL;
+        const unsigned goodn = k + 8 <= e ? cells4(g, px + k + 4, py + k + 4, jxn, jyn, txn, tyn) : 0u;
+        // The windows (row ix, block 4 floor(iy / 4)) and lanes iy mod 4 of the four points
+        // (int32 as in stencil4: below 40000 * 40004 < 2^31).
+        const v4l wv = __builtin_convertvector(jx * swi + (jy & ~3), v4l);
+        const v4i rv = jy & 3;
         std::size_t w[4];
         std::memcpy(w, &wv, sizeof w);
         const v4d q = load4(pm + k) * scale;
@@ -207,6 +179,7 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
           qu = q * load4(u + k);
           qv = q * load4(v + k);
         }
+#if defined(__AVX512F__)
         if (good == 0xFu && F == 1) {
           const v8d wx01 = weights8(spread_lanes<0, 1>(tx)) * spread_lanes<0, 1>(q);
           const v8d wx23 = weights8(spread_lanes<2, 3>(tx)) * spread_lanes<2, 3>(q);
@@ -215,7 +188,9 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
           win.template add1<4>(w[1], static_cast<int>(rv[1]), wx01, wy01);
           win.template add1<0>(w[2], static_cast<int>(rv[2]), wx23, wy23);
           win.template add1<4>(w[3], static_cast<int>(rv[3]), wx23, wy23);
-        } else if (good == 0xFu) {
+        } else
+#endif
+        if (good == 0xFu) {
           for (int p = 0; p < 4; ++p) win.add(w[p], static_cast<int>(rv[p]), tx[p], ty[p], q[p], qu[p], qv[p]);
         } else {
           for (int p = 0; p < 4; ++p) {
@@ -235,7 +210,7 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
       for (; k < e; ++k) {
         int ix, iy;
         double tx, ty;
-        if (!cell(px[k], py[k], ix, iy, tx, ty)) {
+        if (!spline_detail::cell(g, px[k], py[k], ix, iy, tx, ty)) {
           bad = true;
           continue;
         }
@@ -246,35 +221,16 @@ void SplineGrid::spread_impl(std::span<const double> x, std::span<const double> 
     }
     win.flush();
   }
-  if (bad) throw_non_finite();
-  for (int f = 0; f < F; ++f) {
-    double* o = out[f];
-    std::fill(o, o + static_cast<std::size_t>(n_) * n_, 0.0);
-    for (int P = 0; P < np_; ++P) {
-      double* row = o + static_cast<std::size_t>(fold(P - 1, n_)) * n_;
-      const std::size_t in = static_cast<std::size_t>(P) * sw;
-      for (int Q = 0; Q < np_; ++Q) {
-        double s = acc0[static_cast<std::size_t>(f) * as + in + Q];
-        for (int c = 1; c < chunks; ++c) s += acc0[(static_cast<std::size_t>(c) * F + f) * as + in + Q];
-        row[fold(Q - 1, n_)] += s;
-      }
-    }
-  }
+  return bad;
 }
 
-void SplineGrid::spread(std::span<const double> x, std::span<const double> y,
-                        std::span<const double> m, double scale, std::span<double> out,
-                        const MoveRange* move) {
-  double* const o[1] = {out.data()};
-  spread_impl<1>(x, y, m, nullptr, nullptr, scale, o, move);
+}  // namespace
+
+bool spread(const GridGeometry& g, int fields, const double* x, const double* y, const double* m, const double* u,
+            const double* v, std::size_t N, double scale, double* acc, std::size_t sw, int chunks,
+            const MoveCallback* move) {
+  if (fields == 3) return spread_impl<3>(g, x, y, m, u, v, N, scale, acc, sw, chunks, move);
+  return spread_impl<1>(g, x, y, m, u, v, N, scale, acc, sw, chunks, move);
 }
 
-void SplineGrid::spread3(std::span<const double> x, std::span<const double> y,
-                         std::span<const double> m, std::span<const double> u,
-                         std::span<const double> v, double scale, std::span<double> out_h,
-                         std::span<double> out_hu, std::span<double> out_hv) {
-  double* const o[3] = {out_h.data(), out_hu.data(), out_hv.data()};
-  spread_impl<3>(x, y, m, u.data(), v.data(), scale, o, nullptr);
-}
-
-}  // namespace kelvin
+}  // namespace kelvin::KELVIN_SIMD_NS

@@ -51,10 +51,11 @@
 #include <type_traits>
 
 #include "solver/config.hpp"
+#include "solver/simd/types.hpp"
 
 namespace kelvin::sph {
 
-// Two doubles as one value (GCC/Clang vector extension; one SSE2 register). The pair loops
+// Two doubles as one value (solver/simd/types.hpp; one SSE2 register). The pair loops
 // (SphModel) evaluate candidate pairs two at a time with the same kernel code as the scalar
 // path: every lane is the same sequence of IEEE operations as the scalar code. Written out
 // because GCC does not vectorise the pair loops by itself (with -ftrapping-math it will not
@@ -62,8 +63,8 @@ namespace kelvin::sph {
 // compares and selects.
 namespace simd {
 constexpr int width = 2;
-using vec = double __attribute__((vector_size(16)));
-using mask = std::int64_t __attribute__((vector_size(16)));
+using vec = kelvin::simd::v2d;
+using mask = kelvin::simd::v2l;
 
 inline vec load(const double* p) {
   vec v;
