@@ -72,15 +72,7 @@ void kick_set(Particles& p, const std::vector<double>& gx, const std::vector<dou
   const std::size_t n = p.size();
   const double a = tau * c0;
   if (!explicit_coriolis) {
-    double* __restrict pu = p.u.data();
-    double* __restrict pv = p.v.data();
-    const double* __restrict ax = gx.data();
-    const double* __restrict ay = gy.data();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::size_t k = 0; k < n; ++k) {
-      pu[k] -= a * ax[k];
-      pv[k] -= a * ay[k];
-    }
+    kick_sweep(n, p.u.data(), p.v.data(), gx.data(), gy.data(), a);  // rotate_kernel.hpp
   } else {
     // Negative control: forward-Euler Coriolis inside the kick, -f0 J u = (f0 v, -f0 u).
     const double b = tau * f0;

@@ -1,6 +1,6 @@
 // The rotation sweep's kernel (rotate_kernel.hpp), compiled once per SIMD target: eight
-// particles as v8d values (one AVX-512 register, two AVX2 ones, four SSE2 ones; the same
-// operations lane by lane on every target).
+// particles as one v8d with AVX-512, four as one v4d elsewhere (a v8d of two ymm registers
+// spills on AVX2); the same operations lane by lane on every target.
 #include "solver/rotate_kernel.hpp"
 
 #include "solver/simd/simd.hpp"
@@ -9,7 +9,18 @@ namespace kelvin::KELVIN_SIMD_NS {
 
 namespace {
 
-constexpr std::size_t kW = 8;
+#if defined(__AVX512F__)
+using vd = v8d;
+using vl = v8l;
+inline vd loadw(const double* p) { return load8(p); }
+inline void storew(double* p, vd v) { store8(p, v); }
+#else
+using vd = v4d;
+using vl = v4l;
+inline vd loadw(const double* p) { return load4(p); }
+inline void storew(double* p, vd v) { store4(p, v); }
+#endif
+constexpr std::size_t kW = sizeof(vd) / sizeof(double);
 
 // Physics::wrap for coordinates at most one box outside: x - L k with k = floor(d / L) in
 // {-1, 0, 1}, d = x - x0, which for d in [-L, 2L) is k = (d >= L) - (d < 0) exactly (fl(d/L)
@@ -17,42 +28,42 @@ constexpr std::size_t kW = 8;
 // once as SIMD values (GCC's vectoriser does not turn the scalar form into selects).
 // `far` gets lanes set where d lies outside that range (a particle that crossed more than a box
 // in one step, or NaN); the caller then folds its range again with Physics::wrap.
-inline v8d fold_once8(v8d x, double x0, double L, v8l& far) {
-  const v8d d = x - x0;
+inline vd fold_once(vd x, double x0, double L, vl& far) {
+  const vd d = x - x0;
   far |= ~((d >= -L) & (d < 2 * L));
-  const v8d one = v8d{} + 1.0, zero = v8d{};
-  const v8d k = ((d >= L) ? one : zero) - ((d < 0) ? one : zero);
+  const vd one = vd{} + 1.0, zero = vd{};
+  const vd k = ((d >= L) ? one : zero) - ((d < 0) ? one : zero);
   return x - L * k;
 }
 
-// Eight particles of the sweep: kick (when Kick), drift-rotate, fold (when Wrap).
+// kW particles of the sweep: kick (when Kick), drift-rotate, fold (when Wrap).
 template <bool Kick, bool Wrap>
-inline void rotate8(double* x, double* y, double* u, double* v, const double* gx, const double* gy,
-                    const RotateCoeffs& k, v8l& far) {
-  v8d U = load8(u), V = load8(v);
+inline void rotate_w(double* x, double* y, double* u, double* v, const double* gx, const double* gy,
+                     const RotateCoeffs& k, vl& far) {
+  vd U = loadw(u), V = loadw(v);
   if constexpr (Kick) {
-    U -= k.a * load8(gx);
-    V -= k.a * load8(gy);
+    U -= k.a * loadw(gx);
+    V -= k.a * loadw(gy);
   }
-  const v8d X = load8(x) + (k.S * U + k.C * V), Y = load8(y) + (-k.C * U + k.S * V);
+  const vd X = loadw(x) + (k.S * U + k.C * V), Y = loadw(y) + (-k.C * U + k.S * V);
   if constexpr (Wrap) {
-    store8(x, fold_once8(X, k.x0, k.L, far));
-    store8(y, fold_once8(Y, k.y0, k.L, far));
+    storew(x, fold_once(X, k.x0, k.L, far));
+    storew(y, fold_once(Y, k.y0, k.L, far));
   } else {
-    store8(x, X);
-    store8(y, Y);
+    storew(x, X);
+    storew(y, Y);
   }
-  store8(u, k.c * U + k.s * V);
-  store8(v, -k.s * U + k.c * V);
+  storew(u, k.c * U + k.s * V);
+  storew(v, -k.s * U + k.c * V);
 }
 
 template <bool Kick, bool Wrap>
 bool rotate_range(std::size_t i0, std::size_t i1, double* px, double* py, double* pu, double* pv,
                   const double* gx, const double* gy, const RotateCoeffs& k) {
-  v8l far = {};
+  vl far = {};
   std::size_t i = i0;
   for (; i + kW <= i1; i += kW)
-    rotate8<Kick, Wrap>(px + i, py + i, pu + i, pv + i, Kick ? gx + i : nullptr, Kick ? gy + i : nullptr,
+    rotate_w<Kick, Wrap>(px + i, py + i, pu + i, pv + i, Kick ? gx + i : nullptr, Kick ? gy + i : nullptr,
                         k, far);
   if (i < i1) {
     double t[6][kW];
@@ -60,16 +71,25 @@ bool rotate_range(std::size_t i0, std::size_t i1, double* px, double* py, double
     const int arrays = Kick ? 6 : 4;
     for (int a = 0; a < arrays; ++a)
       for (std::size_t j = 0; j < kW; ++j) t[a][j] = src[a][i + j < i1 ? i + j : i1 - 1];
-    rotate8<Kick, Wrap>(t[0], t[1], t[2], t[3], t[4], t[5], k, far);
+    rotate_w<Kick, Wrap>(t[0], t[1], t[2], t[3], t[4], t[5], k, far);
     for (int a = 0; a < 4; ++a)
       for (std::size_t j = 0; i + j < i1; ++j) src[a][i + j] = t[a][j];
   }
   return Wrap && any_lane(far);
 }
 
+void kick(std::size_t i0, std::size_t i1, double* __restrict pu, double* __restrict pv, const double* __restrict gx,
+          const double* __restrict gy, double a) {
+  for (std::size_t i = i0; i < i1; ++i) {
+    pu[i] -= a * gx[i];
+    pv[i] -= a * gy[i];
+  }
+}
+
 }  // namespace
 
 const RotateKernels rotate_kernels = {{{&rotate_range<false, false>, &rotate_range<false, true>},
-                                       {&rotate_range<true, false>, &rotate_range<true, true>}}};
+                                       {&rotate_range<true, false>, &rotate_range<true, true>}},
+                                      &kick};
 
 }  // namespace kelvin::KELVIN_SIMD_NS

@@ -224,11 +224,101 @@ bool spread_impl(const GridGeometry& g, const double* x, const double* y, const 
   return bad;
 }
 
+// Without AVX-512 (16 registers of 4 doubles at most) the window's 4 x 8 nodes per field do not
+// stay in registers: each point's four stencil rows are read, added to and written back
+// directly, one v4d each. Every node receives the same contributions in the same order as in
+// the window (and as point by point): the sums are bitwise those of spread_impl.
+template <int F>
+bool spread_rows(const GridGeometry& g, const double* x, const double* y, const double* m, const double* u,
+                 const double* v, std::size_t N, double scale, double* acc0, std::size_t sw, int chunks,
+                 const MoveCallback* move) {
+  const std::size_t as = static_cast<std::size_t>(g.np) * sw;  // one accumulator, (n+3) rows
+  bool bad = false;
+#pragma omp parallel for schedule(static, 1) num_threads(chunks) reduction(|| : bad) if (chunks > 1)
+  for (int c = 0; c < chunks; ++c) {
+    double* acc[F];
+    for (int f = 0; f < F; ++f) {
+      acc[f] = acc0 + (static_cast<std::size_t>(c) * F + f) * as;
+      for (std::size_t i = 0; i < as; ++i) acc[f][i] = 0.0;
+    }
+    // One point of cell (ix, iy): rows ix..ix+3, columns iy..iy+3 of the padded grid.
+    auto add = [&](int ix, int iy, double tx, double ty, double q, double qu, double qv) {
+      const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
+      const std::size_t off = static_cast<std::size_t>(ix) * sw + static_cast<std::size_t>(iy);
+      if constexpr (F == 1) {
+        (void)qu;
+        (void)qv;
+        const v4d qwx = q * wx;
+        for (std::size_t r = 0; r < 4; ++r) {
+          double* p = acc[0] + off + r * sw;
+          store4(p, load4(p) + qwx[r] * wy);
+        }
+      } else {
+        for (std::size_t r = 0; r < 4; ++r) {
+          const v4d ww = wx[r] * wy;
+          double* p0 = acc[0] + off + r * sw;
+          double* p1 = acc[1] + off + r * sw;
+          double* p2 = acc[2] + off + r * sw;
+          store4(p0, load4(p0) + q * ww);
+          store4(p1, load4(p1) + qu * ww);
+          store4(p2, load4(p2) + qv * ww);
+        }
+      }
+    };
+    const std::size_t k0 = N * c / chunks, k1 = N * (c + 1) / chunks;
+    for (std::size_t k = k0; k < k1;) {
+      // Ranges of kMoveRange moved (when `move`) and then spread, as in spread_impl.
+      const std::size_t e = move ? (k1 - k < kMoveRange ? k1 : k + kMoveRange) : k1;
+      if (move) (*move)(k, e);
+      for (; k + 4 <= e; k += 4) {
+        v4i jx, jy;
+        v4d tx, ty;
+        const unsigned good = cells4(g, x + k, y + k, jx, jy, tx, ty);
+        // Through memory once: the points' scalars are then plain loads.
+        int ix[4], iy[4];
+        double ax[4], ay[4], aq[4], au[4] = {}, av[4] = {};
+        std::memcpy(ix, &jx, sizeof ix);
+        std::memcpy(iy, &jy, sizeof iy);
+        store4(ax, tx);
+        store4(ay, ty);
+        const v4d q = load4(m + k) * scale;
+        store4(aq, q);
+        if constexpr (F == 3) {
+          store4(au, q * load4(u + k));
+          store4(av, q * load4(v + k));
+        }
+        for (int p = 0; p < 4; ++p) {
+          if (!(good >> p & 1u)) {
+            bad = true;
+            continue;
+          }
+          add(ix[p], iy[p], ax[p], ay[p], aq[p], au[p], av[p]);
+        }
+      }
+      for (; k < e; ++k) {
+        int ix, iy;
+        double tx, ty;
+        if (!spline_detail::cell(g, x[k], y[k], ix, iy, tx, ty)) {
+          bad = true;
+          continue;
+        }
+        const double q = m[k] * scale;
+        add(ix, iy, tx, ty, q, F == 3 ? q * u[k] : 0.0, F == 3 ? q * v[k] : 0.0);
+      }
+    }
+  }
+  return bad;
+}
+
 }  // namespace
 
 bool spread(const GridGeometry& g, int fields, const double* x, const double* y, const double* m, const double* u,
             const double* v, std::size_t N, double scale, double* acc, std::size_t sw, int chunks,
             const MoveCallback* move) {
+  if constexpr (!kPairStencils) {
+    if (fields == 3) return spread_rows<3>(g, x, y, m, u, v, N, scale, acc, sw, chunks, move);
+    return spread_rows<1>(g, x, y, m, u, v, N, scale, acc, sw, chunks, move);
+  }
   if (fields == 3) return spread_impl<3>(g, x, y, m, u, v, N, scale, acc, sw, chunks, move);
   return spread_impl<1>(g, x, y, m, u, v, N, scale, acc, sw, chunks, move);
 }

@@ -49,6 +49,7 @@ inline bool all_lanes(v4l m) {
   return (h[0] & h[1]) != 0;
 }
 // True when some lane is set.
+inline bool any_lane(v4l m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
 inline bool any_lane(v8l m) {
   long long any = 0;
   for (int j = 0; j < 8; ++j) any |= m[j];
