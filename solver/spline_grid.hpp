@@ -14,7 +14,8 @@
 // load or store. Points are located four at a time (simd/stencil.hpp's cells4), the next four
 // while the current ones are finished. The gradient takes one transposed reduction for four
 // points, on AVX-512 two points per 8-wide vector; spreading keeps a window of 4 x 8 nodes in
-// registers and can move each range of points just before spreading it (MoveRange). Every
+// registers on AVX-512 and reads, adds to and writes back each stencil row elsewhere, and can
+// move each range of points just before spreading it (MoveRange). Every
 // point and node still gets the arithmetic of the one-point-at-a-time loops, in the same order;
 // spline_plain.hpp has those loops, as the paper writes them, for the tests.
 // Spreading, gathering and interpolating run on OpenMP threads when the build has OpenMP:
