@@ -50,15 +50,26 @@ struct RingSpec {
   std::vector<std::size_t> sample_M;          // resolutions reported; default {M}
 };
 
-// METHOD 7 items 1-4: deliberately wrong variants. Off by default; used by the controls study
-// and the gate to prove that breakage is caught. Never turn these on for a real result.
+// HPM force variants of the grid-gradient control (METHOD 7 item 1): the field under the
+// B-spline interpolation is a grid gradient of the smoothed depth g instead of g itself.
+enum class GridGradient {
+  off,       // the analytic gradient of the interpolant (correct)
+  centred,   // centred differences of g on the grid
+  spectral,  // the exact spectral gradient of g on the grid, i k g_hat (Nyquist modes dropped)
+};
+
+// docs/method.md section 7: deliberately wrong variants. Off by default; used by the controls
+// study and the gate to prove that breakage is caught. Never turn these on for a real result.
 struct Controls {
-  bool grid_gradient_force = false;          // HPM: force from a grid gradient interpolated to points
-  bool explicit_coriolis = false;            // Coriolis applied explicitly inside the kick
-  bool circulation_without_rotation = false; // C_M from u alone (drops (f0/2) J X)
-  bool wrap_tracers = false;                 // tracer positions folded into the box
+  GridGradient grid_gradient = GridGradient::off;  // item 1, HPM: force from a grid gradient
+  bool explicit_coriolis = false;            // item 2: Coriolis applied explicitly inside the kick
+  bool circulation_without_rotation = false; // item 3: C_M from u alone (drops (f0/2) J X)
+  bool wrap_tracers = false;                 // item 4: tracer positions folded into the box
+  bool tracers_follow_mean_velocity = false; // item 5, HPM: tracers move with u-bar (eq. 3.4), not eq. 4.1
+  double force_kernel_scale = 1.0;           // item 6, HPM: force from a B-spline of width scale dx
   bool any() const {
-    return grid_gradient_force || explicit_coriolis || circulation_without_rotation || wrap_tracers;
+    return grid_gradient != GridGradient::off || explicit_coriolis || circulation_without_rotation ||
+           wrap_tracers || tracers_follow_mean_velocity || force_kernel_scale != 1.0;
   }
 };
 

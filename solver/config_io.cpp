@@ -280,9 +280,40 @@ const std::vector<std::string> k_integrators = [] {
   return names;
 }();
 
+// time.integrator: the choices and their documentation from the registry, so that a scheme
+// kept as a negative control is listed with its label.
+std::vector<std::string_view> integrator_choices() {
+  std::vector<std::string_view> out;
+  for (const auto& it : integrator_registry()) out.push_back(it.name);
+  return out;
+}
+const std::string k_integrator_doc = [] {
+  std::string doc = "The time integrator (solver/integrators.hpp):";
+  for (const auto& it : integrator_registry())
+    doc += " \"" + std::string(it.name) + "\": " + std::string(it.description) + (it.control ? "" : ".") +
+           (it.control ? " (never for a real result)." : "");
+  return doc;
+}();
+
 constexpr std::string_view control_doc_1 =
-    "DELIBERATELY WRONG negative control (METHOD 7 item 1): HPM force from a grid gradient "
-    "interpolated to the particles instead of the analytic gradient of the interpolant. Never for a real result.";
+    "DELIBERATELY WRONG negative control (docs/method.md section 7 item 1): HPM force from a grid gradient "
+    "interpolated to the particles instead of the analytic gradient of the interpolant: \"centred\" (centred "
+    "differences of the smoothed grid depth g) or \"spectral\" (its exact spectral gradient i k g_hat; subtle: "
+    "circulation changes only slightly); the initial velocity is balanced with the same gradient. \"off\": the "
+    "correct force. Never for a real result.";
+constexpr std::string_view control_doc_1_alias =
+    "Alias of controls.grid_gradient: true means controls.grid_gradient = \"centred\" (DELIBERATELY WRONG, "
+    "docs/method.md section 7 item 1); false leaves controls.grid_gradient as given.";
+constexpr std::string_view control_doc_5 =
+    "DELIBERATELY WRONG negative control (docs/method.md section 7 item 5): HPM tracers advected with the "
+    "mass-weighted particle velocity u-bar(X) of eq. 3.4 (interpolated gridded momentum over interpolated "
+    "gridded depth) instead of their own ODE (eq. 4.1); their velocities are set to u-bar, so C_M is computed "
+    "from it. Never for a real result.";
+constexpr std::string_view control_doc_6 =
+    "DELIBERATELY WRONG negative control (docs/method.md section 7 item 6) unless 1: HPM interpolates and "
+    "differentiates the smoothed depth with the B-spline of width scale dx (normalised by scale^-2) while it "
+    "spreads with width dx, so the force is no longer -grad H (energy not conserved; circulation still is). "
+    "1: the correct pair. Never for a real result.";
 constexpr std::string_view control_doc_2 =
     "DELIBERATELY WRONG negative control (METHOD 7 item 2): Coriolis applied explicitly inside the kick "
     "instead of exactly in the drift-rotate flow. Never for a real result.";
@@ -444,9 +475,7 @@ const std::vector<Key>& schema() {
        [](RingSpec& r, const Value& v) { r.sample_M.assign(v.ints.begin(), v.ints.end()); },
        [](const RingSpec& r) -> nlohmann::json { return r.sample_M; }},
 
-      {"time", "integrator", Type::choice, "\"strang\"", "-", any(), {"strang", "verlet", "yoshida", "rk4"},
-       "Strang K R K (2nd order, symplectic), Verlet with implicit Coriolis, Yoshida triple jump "
-       "of Strang (4th order), or classical RK4 (not symplectic: a contrast).",
+      {"time", "integrator", Type::choice, "\"strang\"", "-", any(), integrator_choices(), k_integrator_doc,
        [](RunConfig& c, const Value& v) { c.integrator = v.str; },
        [](const RunConfig& c) -> nlohmann::json { return c.integrator; }},
       {"time", "dt", Type::real, "0.01", "time", gt(0), {},
@@ -496,9 +525,21 @@ const std::vector<Key>& schema() {
        [](RunConfig& c, const Value& v) { c.pv_grid = static_cast<int>(v.integer); },
        [](const RunConfig& c) -> nlohmann::json { return c.pv_grid; }},
 
-      {"controls", "grid_gradient_force", Type::boolean, "false", "-", any(), {}, control_doc_1,
-       [](RunConfig& c, const Value& v) { c.controls.grid_gradient_force = v.boolean; },
-       [](const RunConfig& c) -> nlohmann::json { return c.controls.grid_gradient_force; }},
+      {"controls", "grid_gradient", Type::choice, "\"off\"", "-", any(), {"off", "centred", "spectral"}, control_doc_1,
+       [](RunConfig& c, const Value& v) {
+         c.controls.grid_gradient = v.str == "centred"  ? GridGradient::centred
+                                    : v.str == "spectral" ? GridGradient::spectral
+                                                          : GridGradient::off;
+       },
+       [](const RunConfig& c) -> nlohmann::json {
+         return c.controls.grid_gradient == GridGradient::centred    ? "centred"
+                : c.controls.grid_gradient == GridGradient::spectral ? "spectral"
+                                                                     : "off";
+       }},
+      // Applied in resolve(), after every other key (an alias must not depend on key order).
+      {"controls", "grid_gradient_force", Type::boolean, "false", "-", any(), {}, control_doc_1_alias,
+       [](RunConfig&, const Value&) {},
+       [](const RunConfig& c) -> nlohmann::json { return c.controls.grid_gradient == GridGradient::centred; }},
       {"controls", "explicit_coriolis", Type::boolean, "false", "-", any(), {}, control_doc_2,
        [](RunConfig& c, const Value& v) { c.controls.explicit_coriolis = v.boolean; },
        [](const RunConfig& c) -> nlohmann::json { return c.controls.explicit_coriolis; }},
@@ -508,6 +549,12 @@ const std::vector<Key>& schema() {
       {"controls", "wrap_tracers", Type::boolean, "false", "-", any(), {}, control_doc_4,
        [](RunConfig& c, const Value& v) { c.controls.wrap_tracers = v.boolean; },
        [](const RunConfig& c) -> nlohmann::json { return c.controls.wrap_tracers; }},
+      {"controls", "tracers_follow_mean_velocity", Type::boolean, "false", "-", any(), {}, control_doc_5,
+       [](RunConfig& c, const Value& v) { c.controls.tracers_follow_mean_velocity = v.boolean; },
+       [](const RunConfig& c) -> nlohmann::json { return c.controls.tracers_follow_mean_velocity; }},
+      {"controls", "force_kernel_scale", Type::real, "1", "-", in(1, 2), {}, control_doc_6,
+       [](RunConfig& c, const Value& v) { c.controls.force_kernel_scale = v.real; },
+       [](const RunConfig& c) -> nlohmann::json { return c.controls.force_kernel_scale; }},
   };
   return keys;
 }
@@ -945,10 +992,35 @@ void resolve(Walk& w, const Reader& rd) {
   if (c.pv_grid > 0 && c.pv_grid < 4)
     fail_at("output.pv_grid", "output.pv_grid = " + std::to_string(c.pv_grid) +
                                   " is out of range: 0 (the HPM grid) or at least 4 nodes per side");
-  if (c.controls.grid_gradient_force && c.method != MethodKind::hpm)
-    fail_at("controls.grid_gradient_force",
-            "controls.grid_gradient_force = true requires method.name = \"hpm\" (it breaks the HPM force); got \"" +
-                method + "\"");
+  // The alias controls.grid_gradient_force = true stands for controls.grid_gradient = "centred".
+  if (const toml::node* n = node_of("controls.grid_gradient_force"); n && n->value_or(false)) {
+    if (c.controls.grid_gradient == GridGradient::spectral)
+      fail_at("controls.grid_gradient_force",
+              "controls.grid_gradient_force = true (an alias of controls.grid_gradient = \"centred\") conflicts "
+              "with controls.grid_gradient = \"spectral\": set only controls.grid_gradient");
+    c.controls.grid_gradient = GridGradient::centred;
+  }
+  if (c.controls.grid_gradient != GridGradient::off && c.method != MethodKind::hpm) {
+    const std::string k = node_of("controls.grid_gradient") ? "controls.grid_gradient" : "controls.grid_gradient_force";
+    fail_at(k, k + " (a grid-gradient force, \"" +
+                   std::string(c.controls.grid_gradient == GridGradient::centred ? "centred" : "spectral") +
+                   "\") requires method.name = \"hpm\" (it breaks the HPM force); got \"" + method + "\"");
+  }
+  if (c.controls.tracers_follow_mean_velocity && c.method != MethodKind::hpm)
+    fail_at("controls.tracers_follow_mean_velocity",
+            "controls.tracers_follow_mean_velocity = true requires method.name = \"hpm\" (u-bar is spread on the "
+            "HPM grid); got \"" + method + "\"");
+  if (c.controls.force_kernel_scale != 1.0 && c.method != MethodKind::hpm)
+    fail_at("controls.force_kernel_scale",
+            "controls.force_kernel_scale = " + fmt_num(c.controls.force_kernel_scale) +
+                " requires method.name = \"hpm\" (it breaks the HPM force's B-spline pair); got \"" + method +
+                "\" (use 1 for SPH)");
+  if (c.controls.force_kernel_scale != 1.0 && c.controls.grid_gradient != GridGradient::off)
+    fail_at("controls.force_kernel_scale",
+            "controls.force_kernel_scale = " + fmt_num(c.controls.force_kernel_scale) +
+                " cannot be combined with a grid-gradient force (controls.grid_gradient = \"" +
+                std::string(c.controls.grid_gradient == GridGradient::centred ? "centred" : "spectral") +
+                "\"): both replace the HPM force; choose one");
 
   // Initial condition.
   if ((c.initial.kind == InitialKind::two_vortex || c.initial.kind == InitialKind::gaussian_vortex) && c.physics.f0 == 0)
@@ -1291,7 +1363,7 @@ std::string config_keys_markdown() {
        "- Cross-field rules: `method.name = \"hpm\"` requires `domain.boundary = \"periodic\"`; `two_vortex` and\n"
        "  `gaussian_vortex` and `output.revolutions` require `physics.f0 != 0`; periodic SPH needs the kernel\n"
        "  support (2 hs, Gaussian 3 hs, hs = h_factor L/n) below L/2; `wave` needs |amplitude| < H and a\n"
-       "  non-zero mode; the vortices and the wave need a periodic domain; each `rings[].sample_M` divides `rings[].M`; `controls.grid_gradient_force` is HPM only.\n"
+       "  non-zero mode; the vortices and the wave need a periodic domain; each `rings[].sample_M` divides `rings[].M`; `controls.grid_gradient` (and its alias `grid_gradient_force`), `controls.tracers_follow_mean_velocity` and `controls.force_kernel_scale` are HPM only; a grid-gradient force and a kernel scale other than 1 exclude each other.\n"
        "- Keys of the other initial conditions are accepted and ignored (so `--set initial.kind=...` works).\n"
        "- `[[rings]]` may repeat; without it the run has no tracer loops. Revolution = 4*pi/|f0|.\n"
        "- The `controls` keys are DELIBERATELY WRONG negative controls (METHOD 7): never for a real result.\n\n"

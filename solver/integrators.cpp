@@ -1,4 +1,4 @@
-// Sub-flows and integrators of METHOD 3. See integrators.hpp.
+// Sub-flows and integrators of docs/method.md section 3. See integrators.hpp.
 #include "solver/integrators.hpp"
 
 #include <algorithm>
@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "solver/pv.hpp"
+
 namespace kelvin {
 
 System::System(const Physics& ph, Model& mdl, Particles& p, Tracers& t, const Controls& c)
@@ -16,11 +18,14 @@ System::System(const Physics& ph, Model& mdl, Particles& p, Tracers& t, const Co
   gy.resize(p.size());
   tgx.resize(t.size());
   tgy.resize(t.size());
+  if (controls.tracers_follow_mean_velocity)  // on the model's grid (HPM: resolution_length = dx)
+    mean_velocity = std::make_shared<MeanVelocity>(ph, static_cast<int>(std::lround(ph.L / mdl.resolution_length())));
 }
 
 void System::sort_for_locality() {
   Particles& p = *massive;
-  if (!model->locality_order(p, order)) return;
+  model->locality_order(p, order);
+  if (order.empty()) return;
   const std::size_t n = p.size();
   if (order.size() != n) throw std::logic_error("locality order of the wrong size");
   if (p.id.empty()) {
@@ -55,7 +60,7 @@ void System::evaluate_gradients() {
   if (gradients_current) return;
   ensure_field();
   model->gradient(massive->x, massive->y, gx, gy);
-  if (tracers->size() > 0) model->gradient(tracers->p.x, tracers->p.y, tgx, tgy);
+  if (tracers->size() > 0 && !mean_velocity) model->gradient(tracers->p.x, tracers->p.y, tgx, tgy);
   gradients_current = true;
 }
 
@@ -65,11 +70,15 @@ namespace {
 // its own values, so the results do not depend on the thread count. Small sets stay serial.
 [[maybe_unused]] constexpr std::size_t kParallelMin = 4096;
 
+// How a kick treats the Coriolis term (CoriolisKick, plus none: the plain kick K).
+enum class Coriolis { none, forward, backward, midpoint };
+
+// u' = u - tau (c0 g + f0 J u*), u* as in CoriolisKick (integrators.hpp); J u = (-v, u).
 void kick_set(Particles& p, const std::vector<double>& gx, const std::vector<double>& gy,
-              double tau, double c0, double f0, bool explicit_coriolis) {
+              double tau, double c0, double f0, Coriolis how) {
   const std::size_t n = p.size();
   const double a = tau * c0;
-  if (!explicit_coriolis) {
+  if (how == Coriolis::none) {
     double* __restrict pu = p.u.data();
     double* __restrict pv = p.v.data();
     const double* __restrict ax = gx.data();
@@ -79,13 +88,37 @@ void kick_set(Particles& p, const std::vector<double>& gx, const std::vector<dou
       pu[k] -= a * ax[k];
       pv[k] -= a * ay[k];
     }
-  } else {
-    // Negative control: forward-Euler Coriolis inside the kick, -f0 J u = (f0 v, -f0 u).
+  } else if (how == Coriolis::forward) {
+    // -f0 J u = (f0 v, -f0 u): u' = (I - bJ) u - a g, b = tau f0.
     const double b = tau * f0;
     for (std::size_t k = 0; k < n; ++k) {
       const double u = p.u[k], v = p.v[k];
       p.u[k] = u - a * gx[k] + b * v;
       p.v[k] = v - a * gy[k] - b * u;
+    }
+  } else if (how == Coriolis::backward) {
+    // u' = (I + bJ)^-1 r, r = u - a g, b = tau f0; (I + bJ)^-1 = (I - bJ) / (1 + b^2).
+    const double b = tau * f0;
+    const double inv = 1.0 / (1.0 + b * b);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (std::size_t k = 0; k < n; ++k) {
+      const double rx = p.u[k] - a * gx[k];
+      const double ry = p.v[k] - a * gy[k];
+      p.u[k] = (rx + b * ry) * inv;
+      p.v[k] = (ry - b * rx) * inv;
+    }
+  } else {
+    // u' = (I + bJ)^-1 [(I - bJ) u - a g], b = tau f0 / 2 (implicit midpoint in u).
+    const double b = 0.5 * tau * f0;
+    const double inv = 1.0 / (1.0 + b * b);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (std::size_t k = 0; k < n; ++k) {
+      // r = (I - bJ) u - a g, with J u = (-v, u)
+      const double rx = p.u[k] + b * p.v[k] - a * gx[k];
+      const double ry = p.v[k] - b * p.u[k] - a * gy[k];
+      // u' = (I - bJ) r / (1 + b^2)
+      p.u[k] = (rx + b * ry) * inv;
+      p.v[k] = (ry - b * rx) * inv;
     }
   }
 }
@@ -227,8 +260,8 @@ void rotate_set(Particles& p, double tau, double f0, const Physics* wrap, const 
 }
 
 // rotate_set's kick, rotation and wrap of p over tau as a move for the model's sweeps
-// (Model::update_moving, Model::gradient_kick): rotate_range on each range it is given.
-Model::MoveRange kick_rotate_move(Particles& p, double tau, double f0, const Physics* wrap, const KickIn& kick) {
+// (FusedSweeps::update_moving, FusedSweeps::gradient_kick): rotate_range on each range it is given.
+FusedSweeps::MoveRange kick_rotate_move(Particles& p, double tau, double f0, const Physics* wrap, const KickIn& kick) {
   const RotateCoeffs k = rotate_coeffs(tau, f0, wrap, &kick);
   double *px = p.x.data(), *py = p.y.data(), *pu = p.u.data(), *pv = p.v.data();
   const double *gx = kick.gx, *gy = kick.gy;
@@ -265,92 +298,46 @@ void after_move(System& s) {
   s.positions_changed();
 }
 
-}  // namespace
-
-void kick(System& s, double tau) {
-  const bool ec = s.controls.explicit_coriolis;
-  if (!s.gradients_current && !ec) {
-    // The gradients are computed here anyway: the kick rides along in the same sweep when the
-    // model can fuse them (Model::gradient_kick; the values of evaluate_gradients() then
-    // kick_set()). A model that cannot falls through to those two below.
-    s.ensure_field();
-    const double a = tau * s.phys.c0;
-    Particles& t = s.tracers->p;
-    if (s.model->gradient_kick(s.massive->x, s.massive->y, s.gx, s.gy, s.massive->u, s.massive->v, a)) {
-      if (t.size() > 0 && !s.model->gradient_kick(t.x, t.y, s.tgx, s.tgy, t.u, t.v, a))
-        throw std::logic_error("a model fused the particles' kick but not the tracers'");
-      s.gradients_current = true;
-      return;
-    }
-  }
+// Any kick: the massive particles and, in the same field, the tracers. Under the
+// tracers_follow_mean_velocity control the tracers are not kicked: their velocity is set to
+// u-bar(X_t) of the massive particles just kicked (MeanVelocity, pv.hpp), so that R then moves
+// them with it and C_M is computed from it.
+void kick_with(System& s, double tau, Coriolis how) {
+  if (s.controls.explicit_coriolis) how = Coriolis::forward;
   s.evaluate_gradients();
-  kick_set(*s.massive, s.gx, s.gy, tau, s.phys.c0, s.phys.f0, ec);
-  kick_set(s.tracers->p, s.tgx, s.tgy, tau, s.phys.c0, s.phys.f0, ec);
+  kick_set(*s.massive, s.gx, s.gy, tau, s.phys.c0, s.phys.f0, how);
+  Particles& t = s.tracers->p;
+  if (!s.mean_velocity) {
+    kick_set(t, s.tgx, s.tgy, tau, s.phys.c0, s.phys.f0, how);
+  } else if (t.size() > 0) {
+    s.mean_velocity->update(*s.massive);
+    s.mean_velocity->evaluate(t.x, t.y, t.u, t.v);
+  }
 }
 
+}  // namespace
+
+void kick(System& s, double tau) { kick_with(s, tau, Coriolis::none); }
+
+void kick_coriolis(System& s, double tau, CoriolisKick how) {
+  kick_with(s, tau, how == CoriolisKick::forward ? Coriolis::forward
+                    : how == CoriolisKick::backward ? Coriolis::backward : Coriolis::midpoint);
+}
+
+// Under the tracers_follow_mean_velocity control the tracers drift with the velocity their last
+// kick set, X_t <- X_t + tau u_t, and keep it (u-bar is the fluid's velocity field, not an
+// inertial particle's: it does not rotate).
 void drift_rotate(System& s, double tau) {
   const double f0 = s.controls.explicit_coriolis ? 0.0 : s.phys.f0;
   const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
   rotate_set(*s.massive, tau, f0, wrap);
-  rotate_set(s.tracers->p, tau, f0, s.controls.wrap_tracers ? wrap : nullptr);
+  if (s.mean_velocity) {
+    drift_set(s.tracers->p, tau);
+    if (s.controls.wrap_tracers && wrap) wrap_set(s.tracers->p, s.phys);
+  } else {
+    rotate_set(s.tracers->p, tau, f0, s.controls.wrap_tracers ? wrap : nullptr);
+  }
   s.positions_changed();  // what after_move does, the wrapping done above
-}
-
-namespace {
-
-// The massive particles' part of kick_rotate. When no sort is due, their sweep rides along the
-// field rebuild that follows (Model::update_moving; HPM moves each range just before spreading
-// it), so the field is current afterwards. A due sort keeps the two apart: it reorders the
-// particles between them.
-void kick_rotate_massive(System& s, double a, double tau) {
-  const double f0 = s.phys.f0;
-  const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
-  const KickIn km{s.gx.data(), s.gy.data(), a};
-  if (!s.sort_due && s.model->update_moving(*s.massive, kick_rotate_move(*s.massive, tau, f0, wrap, km))) {
-    s.positions_changed();
-    s.field_current = true;
-    ++s.field_updates;
-    return;
-  }
-  rotate_set(*s.massive, tau, f0, wrap, &km);
-  s.positions_changed();
-}
-
-}  // namespace
-
-// K(tau_kick) then R(tau) in one sweep per set: the values of kick() followed by
-// drift_rotate(), without the explicit-Coriolis control (kick_set's other branch).
-void kick_rotate(System& s, double tau_kick, double tau) {
-  s.evaluate_gradients();
-  const double a = tau_kick * s.phys.c0;
-  const KickIn kt{s.tgx.data(), s.tgy.data(), a};
-  rotate_set(s.tracers->p, tau, s.phys.f0, s.controls.wrap_tracers && s.phys.periodic ? &s.phys : nullptr, &kt);
-  kick_rotate_massive(s, a, tau);
-}
-
-// The tracers' sweep of kick_rotate rides along their gather in the second kick when the model
-// fuses gradient and kick (Model::gradient_kick with a move: each range is kicked and rotated
-// just before its gradients are taken). Tracers do not enter the field, so their move can wait.
-void kick_rotate_kick(System& s, double tau_kick, double tau) {
-  s.evaluate_gradients();
-  const double a = tau_kick * s.phys.c0, f0 = s.phys.f0;
-  const Physics* twrap = s.controls.wrap_tracers && s.phys.periodic ? &s.phys : nullptr;
-  const KickIn kt{s.tgx.data(), s.tgy.data(), a};
-  Particles& t = s.tracers->p;
-  kick_rotate_massive(s, a, tau);
-  s.ensure_field();
-  Particles& p = *s.massive;
-  if (s.model->gradient_kick(p.x, p.y, s.gx, s.gy, p.u, p.v, a)) {
-    const Model::MoveRange move = kick_rotate_move(t, tau, f0, twrap, kt);
-    if (t.size() > 0 && !s.model->gradient_kick(t.x, t.y, s.tgx, s.tgy, t.u, t.v, a, &move))
-      throw std::logic_error("a model fused the particles' kick but not the tracers'");
-    s.gradients_current = true;
-    return;
-  }
-  // The model does not fuse: the tracers move now, and kick() takes the two loops.
-  rotate_set(t, tau, f0, twrap, &kt);
-  s.gradients_current = false;
-  kick(s, tau_kick);
 }
 
 void drift(System& s, double tau) {
@@ -359,58 +346,79 @@ void drift(System& s, double tau) {
   after_move(s);
 }
 
-namespace {
-// u' = (I + b J)^-1 [(I - b J) u - tau c0 g],  b = tau f0 / 2  (implicit midpoint in u).
-// (I + bJ)^-1 = (I - bJ) / (1 + b^2).
-void kick_cn_set(Particles& p, const std::vector<double>& gx, const std::vector<double>& gy,
-                 double tau, double c0, double f0) {
-  const double b = 0.5 * tau * f0;
-  const double inv = 1.0 / (1.0 + b * b);
-  const double a = tau * c0;
-  const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t k = 0; k < n; ++k) {
-    // r = (I - bJ) u - a g, with J u = (-v, u)
-    const double rx = p.u[k] + b * p.v[k] - a * gx[k];
-    const double ry = p.v[k] - b * p.u[k] - a * gy[k];
-    // u' = (I - bJ) r / (1 + b^2)
-    p.u[k] = (rx + b * ry) * inv;
-    p.v[k] = (ry - b * rx) * inv;
-  }
-}
-}  // namespace
+bool strang_fusable(System& s) { return !s.controls.any() && s.model->fused() != nullptr; }
 
-void kick_implicit_coriolis(System& s, double tau) {
+void strang_fused(System& s, double dt) {
+  FusedSweeps* fs = s.model->fused();
+  if (!fs || s.controls.any())
+    throw std::logic_error("strang_fused: needs a model with fused sweeps and no control on");
   s.evaluate_gradients();
-  if (s.controls.explicit_coriolis) {
-    kick_set(*s.massive, s.gx, s.gy, tau, s.phys.c0, s.phys.f0, true);
-    kick_set(s.tracers->p, s.tgx, s.tgy, tau, s.phys.c0, s.phys.f0, true);
+  const double a = 0.5 * dt * s.phys.c0, f0 = s.phys.f0;
+  const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
+  Particles& p = *s.massive;
+  Particles& t = s.tracers->p;
+  // Massive particles, K(dt/2) R(dt): inside the spread of the rebuild, unless a sort is due
+  // (ensure_field then sorts between the move and the spread).
+  const KickIn km{s.gx.data(), s.gy.data(), a};
+  if (!s.sort_due) {
+    fs->update_moving(p, kick_rotate_move(p, dt, f0, wrap, km));
+    s.positions_changed();
+    s.field_current = true;
+    ++s.field_updates;
+  } else {
+    rotate_set(p, dt, f0, wrap, &km);
+    s.positions_changed();
+    s.ensure_field();
+  }
+  // Massive particles, the second K(dt/2) inside their gradient sweep.
+  fs->gradient_kick(p.x, p.y, s.gx, s.gy, p.u, p.v, a);
+  // Tracers: K(dt/2) R(dt) range by range inside the gather of their second K(dt/2).
+  if (t.size() > 0) {
+    const FusedSweeps::MoveRange move = kick_rotate_move(t, dt, f0, nullptr, KickIn{s.tgx.data(), s.tgy.data(), a});
+    fs->gradient_kick(t.x, t.y, s.tgx, s.tgy, t.u, t.v, a, &move);
+  }
+  s.gradients_current = true;
+}
+
+namespace {
+
+// Strang splitting K(dt/2) R(dt) K(dt/2): symplectic, symmetric, second order (docs/method.md
+// section 3). strang_fused when its preconditions hold: the same values, fewer sweeps.
+void step_strang(System& s, double dt) {
+  if (strang_fusable(s)) {
+    strang_fused(s, dt);
     return;
   }
-  kick_cn_set(*s.massive, s.gx, s.gy, tau, s.phys.c0, s.phys.f0);
-  kick_cn_set(s.tracers->p, s.tgx, s.tgy, tau, s.phys.c0, s.phys.f0);
+  kick(s, 0.5 * dt);
+  drift_rotate(s, dt);
+  kick(s, 0.5 * dt);
 }
 
-namespace {
-
-// Strang splitting K(dt/2) R(dt) K(dt/2): symplectic, symmetric, second order (METHOD 3).
-// Without the explicit-Coriolis control the sweeps are fused (kick_rotate_kick).
-void step_strang(System& s, double dt) {
-  if (s.controls.explicit_coriolis) {
-    kick(s, 0.5 * dt);
-    drift_rotate(s, dt);
-    kick(s, 0.5 * dt);
-  } else {
-    kick_rotate_kick(s, 0.5 * dt, dt);
-  }
-}
-
-// Stormer-Verlet with the Coriolis term implicit (midpoint) in each half kick:
-// K_cn(dt/2) D(dt) K_cn(dt/2). Symmetric, second order.
+// Generalised Stormer-Verlet for the rotating frame (docs/method.md section 3): the Coriolis
+// term implicit (backward Euler) in the first half kick, explicit in the second, the drift
+// between:
+//   u_{1/2}  = u_n - (dt/2) (c0 grad hbar(X_n) + f0 J u_{1/2})      ((I + bJ) u_{1/2} = u_n - a g_n)
+//   X_{n+1}  = X_n + dt u_{1/2}
+//   u_{n+1}  = u_{1/2} - (dt/2) (c0 grad hbar(X_{n+1}) + f0 J u_{1/2})
+// with a = c0 dt/2, b = f0 dt/2. As maps, step = K(dt/2) E D(dt) B K(dt/2) with B = (I + bJ)^-1
+// and E = I - bJ on u: the kicks are symplectic for the two-form
+// sum_k m_k (dX_k ^ du_k - f0 dx_k ^ dy_k) and so is E D B (a short computation with
+// C = (I + bJ)^-1: D^T W D = W), hence the step, and it conserves circulation like Strang.
+// It is also reversible: with u and f0 reversed, B and E trade places and each map inverts.
 void step_verlet(System& s, double dt) {
-  kick_implicit_coriolis(s, 0.5 * dt);
+  kick_coriolis(s, 0.5 * dt, CoriolisKick::backward);
   drift(s, dt);
-  kick_implicit_coriolis(s, 0.5 * dt);
+  kick_coriolis(s, 0.5 * dt, CoriolisKick::forward);
+}
+
+// NEGATIVE CONTROL (docs/method.md section 3): Stormer-Verlet with the Coriolis term by the
+// implicit midpoint rule in both half kicks, K_mid(dt/2) D(dt) K_mid(dt/2). Reversible and
+// second order, but not symplectic for the rotating-frame two-form: its circulation defect is
+// O(dt^2), which no loop resolution M removes.
+void step_verlet_midpoint(System& s, double dt) {
+  kick_coriolis(s, 0.5 * dt, CoriolisKick::midpoint);
+  drift(s, dt);
+  kick_coriolis(s, 0.5 * dt, CoriolisKick::midpoint);
 }
 
 // Yoshida's symmetric triple jump of the Strang step: fourth order.
@@ -505,16 +513,21 @@ void step_rk4(System& s, double dt) {
   after_move(s);
 }
 
-constexpr std::array<IntegratorInfo, 4> kRegistry = {{
-    {"strang", 2, true, true, 1,
+constexpr std::array<IntegratorInfo, 5> kRegistry = {{
+    {"strang", 2, true, true, false, 1,
      "Strang splitting K(dt/2) R(dt) K(dt/2) with the exact inertial-circle flow R (default)",
      step_strang},
-    {"verlet", 2, false, true, 1,
-     "Stormer-Verlet K(dt/2) D(dt) K(dt/2), Coriolis implicit (midpoint) in the half kicks",
+    {"verlet", 2, true, true, false, 1,
+     "generalised Stormer-Verlet K(dt/2) D(dt) K(dt/2), Coriolis implicit in the first half kick, "
+     "explicit in the second",
      step_verlet},
-    {"yoshida", 4, true, true, 3,
+    {"verlet_midpoint_coriolis", 2, false, true, true, 1,
+     "DELIBERATELY WRONG for circulation (docs/method.md section 3): Stormer-Verlet with Coriolis by the "
+     "implicit midpoint rule in both half kicks, not symplectic, O(dt^2) circulation defect; a negative control",
+     step_verlet_midpoint},
+    {"yoshida", 4, true, true, false, 3,
      "Yoshida's symmetric triple jump of the Strang step", step_yoshida},
-    {"rk4", 4, false, false, 4,
+    {"rk4", 4, false, false, false, 4,
      "classical Runge-Kutta 4 on the full ODE: the non-symplectic contrast", step_rk4},
 }};
 

@@ -1,16 +1,21 @@
 #pragma once
-// Time stepping (METHOD 3, paper section 3): the two exactly solvable sub-flows and their
-// compositions, kept as a registry of data {name, order, symplectic, ...} that tests loop over.
+// Time stepping (docs/method.md section 3, paper section 3): the exactly solvable sub-flows
+// and their compositions, kept as a registry of data {name, order, symplectic, ...} that tests
+// loop over.
 //
 //   kick K(tau):          X fixed, u <- u - tau c0 grad hbar(X)        (hbar frozen: X is)
 //   drift-rotate R(tau):  exact flow of dX/dt = u, du/dt = -f0 J u:
 //                         u <- Q u, X <- X + (I - Q) J^-1 u_old / f0,  Q = rotation by -f0 tau
+//   drift D(tau):         X <- X + tau u                               (Verlet)
 //
-// Both maps move massive particles and tracers alike (tracers in the field of the massive
+// Both K and R move massive particles and tracers alike (tracers in the field of the massive
 // particles only). Each conserves the circulation of the absolute velocity u + (f0/2) J X
-// around every closed material loop, so compositions of them do too.
+// around every closed material loop, so compositions of them do too. The Strang step is
+// K(dt/2) R(dt) K(dt/2), written as those three calls (step_strang); strang_fused below is the
+// one optimisation of it, with the same values.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -21,6 +26,8 @@
 #include "solver/physics.hpp"
 
 namespace kelvin {
+
+class MeanVelocity;  // pv.hpp
 
 // Everything a step acts on. The field of `model` is kept in step with the massive particles'
 // positions: a drift marks it stale and the next kick rebuilds it, so the Strang step spreads
@@ -33,10 +40,10 @@ struct System {
   Controls controls;
   bool field_current = false;
   bool gradients_current = false;  // gx.. hold grad hbar at the current positions
-  long field_updates = 0;  // counts model->update calls (cost accounting, tests)
-  // Sorting for locality (issue 5): every sort_every steps (0: never) before_step() marks a sort
-  // due, and the next field rebuild of the step (when the positions have moved, so no cached
-  // field or gradient refers to the old order) first reorders the massive particles by
+  long field_updates = 0;  // counts model field rebuilds (cost accounting, tests)
+  // Sorting for locality: every sort_every steps (0: never) before_step() marks a sort due, and
+  // the next field rebuild of the step (when the positions have moved, so no cached field or
+  // gradient refers to the old order) first reorders the massive particles by
   // Model::locality_order. The schedule depends only on the step number: a restart sorts where
   // the uninterrupted run did.
   long sort_every = 0;
@@ -57,6 +64,10 @@ struct System {
   // Call after moving particles or tracers by hand (the sub-flows call it themselves).
   void positions_changed() { field_current = gradients_current = false; }
 
+  // The tracers_follow_mean_velocity control's field u-bar (eq. 3.4) on the model's grid; null
+  // without the control.
+  std::shared_ptr<MeanVelocity> mean_velocity;
+
   // scratch, sized once
   std::vector<double> gx, gy, tgx, tgy;
   std::vector<std::uint32_t> order;
@@ -66,26 +77,34 @@ struct System {
   Particles stage_t, stage_t1, stage_t2;
 };
 
-// The sub-flows (public for tests and for composing new schemes).
-void kick(System& s, double tau);                 // K(tau); explicit Coriolis under the control
-void drift_rotate(System& s, double tau);         // R(tau); a pure drift under explicit_coriolis
-void drift(System& s, double tau);                // X <- X + tau u (Verlet)
-// K(tau_kick) then R(tau) in one sweep: the same values as kick() then drift_rotate(), without
-// the explicit-Coriolis control (the Strang step uses it when that control is off). When the
-// model can (Model::update_moving, HPM) and no sort is due, the massive particles' sweep also
-// rebuilds the field on the way: the values of ensure_field() afterwards.
-void kick_rotate(System& s, double tau_kick, double tau);
-// K(tau_kick) R(tau) K(tau_kick) (the Strang step without the explicit-Coriolis control): the
-// values of kick_rotate() then kick(). The tracers' first kick and rotation ride along their
-// gather in the second kick when the model can fuse them (Model::gradient_kick with a move).
-void kick_rotate_kick(System& s, double tau_kick, double tau);
-void kick_implicit_coriolis(System& s, double tau);  // u' = u - tau (c0 grad hbar + f0 J (u + u')/2)
+// The sub-flows (public for tests and for composing new schemes). Under the explicit_coriolis
+// control every kick takes the Coriolis term by forward Euler and R is a pure drift.
+void kick(System& s, double tau);                 // K(tau)
+void drift_rotate(System& s, double tau);         // R(tau)
+void drift(System& s, double tau);                // D(tau)
+// Kicks with the Coriolis term inside, for Verlet: u' = u - tau (c0 grad hbar(X) + f0 J u*),
+//   forward:  u* = u         u' = (I - b J) u - a g               (b = tau f0, a = tau c0)
+//   backward: u* = u'        u' = (I + b J)^-1 (u - a g)
+//   midpoint: u* = (u + u')/2   u' = (I + b J / 2)^-1 ((I - b J / 2) u - a g)
+enum class CoriolisKick { forward, backward, midpoint };
+void kick_coriolis(System& s, double tau, CoriolisKick how);
+
+// The Strang step K(dt/2) R(dt) K(dt/2) with the sweeps fused (FusedSweeps, model.hpp): the
+// massive particles' kick and rotation ride along the spread of the field rebuild (unless a
+// sort is due, which must come between them), their second kick along the gradient sweep, and
+// the tracers' first kick and rotation along the gather of their second kick (tracers do not
+// enter the field, so their move can wait). The same values as kick(dt/2); drift_rotate(dt);
+// kick(dt/2), bitwise (tests/test_integrators.cpp), on any thread count. Preconditions
+// (strang_fusable): no control on, and a model with fused sweeps; std::logic_error otherwise.
+bool strang_fusable(System& s);
+void strang_fused(System& s, double dt);
 
 struct IntegratorInfo {
   std::string_view name;
   int order;                 // classical order of the one-step map
   bool symplectic;           // preserves the rotating-frame symplectic form (tested)
-  bool reversible;           // symmetric: step(-dt) inverts step(dt) (tested)
+  bool reversible;           // step(dt) with u and f0 reversed inverts step(dt) (tested)
+  bool control;              // a deliberately wrong scheme kept as a negative control
   int field_updates_per_step;
   std::string_view description;
   void (*step)(System&, double dt);

@@ -16,6 +16,29 @@
 
 namespace kelvin {
 
+// The one optimisation of the time stepping (docs/method.md section 3): a sub-flow's sweep over
+// the particles rides along the model's own sweep over them, with the values of running the two
+// one after the other. Only strang_fused (integrators.hpp) uses it.
+class FusedSweeps {
+ public:
+  // A sub-flow's sweep over the points [k0, k1); it must not throw.
+  using MoveRange = std::function<void(std::size_t k0, std::size_t k1)>;
+  virtual ~FusedSweeps() = default;
+
+  // move(0, n) then Model::update(massive), in one pass (HPM: each range is moved just before it
+  // is spread). `move` is called on consecutive ranges covering every particle exactly once,
+  // possibly on several threads at once, and may change only its range's positions and
+  // velocities.
+  virtual void update_moving(Particles& massive, const MoveRange& move) = 0;
+
+  // Model::gradient and the kick u -= a gx, v -= a gy at the same points (a = tau c0) in one
+  // sweep. With `move`, the points are first moved range by range (as in update_moving, but the
+  // points' own sweep): the values of move(0, n) before it all.
+  virtual void gradient_kick(std::span<const double> x, std::span<const double> y,
+                             std::span<double> gx, std::span<double> gy, std::span<double> u,
+                             std::span<double> v, double a, const MoveRange* move = nullptr) const = 0;
+};
+
 class Model {
  public:
   virtual ~Model() = default;
@@ -25,34 +48,9 @@ class Model {
   // after every change of positions before gradient/depth/potential_energy are used.
   virtual void update(const Particles& massive) = 0;
 
-  // A sub-flow's sweep over the massive particles [k0, k1) (see update_moving); it must not throw.
-  using MoveRange = std::function<void(std::size_t k0, std::size_t k1)>;
-
-  // move(0, n) then update(massive) in one pass when the method can interleave them (HPM, issue
-  // 5: each range is moved just before it is spread), with the same values; `move` is called on
-  // consecutive ranges covering every particle exactly once, possibly on several threads at
-  // once, and may change only its range's positions and velocities. False (the default, and
-  // nothing is moved) when the method cannot; the integrator then runs the two one after the other.
-  virtual bool update_moving(Particles& massive, const MoveRange& move) {
-    (void)massive, (void)move;
-    return false;
-  }
-
   // grad hbar at n points (x[i], y[i]); positions may be unwrapped (folded internally).
   virtual void gradient(std::span<const double> x, std::span<const double> y,
                         std::span<double> gx, std::span<double> gy) const = 0;
-
-  // gradient() and the kick u -= a gx, v -= a gy at the same points (a = tau c0) in one sweep,
-  // when the method can fuse them (HPM, issue 5): the same values as the two loops one after the
-  // other. With `move`, the points are first moved range by range (as in update_moving, but the
-  // points' own sweep): the values of move(0, n) before it all. False (the default), and
-  // nothing moved, when the method cannot; the integrator then runs the loops itself.
-  virtual bool gradient_kick(std::span<const double> x, std::span<const double> y,
-                             std::span<double> gx, std::span<double> gy, std::span<double> u,
-                             std::span<double> v, double a, const MoveRange* move = nullptr) const {
-    (void)x, (void)y, (void)gx, (void)gy, (void)u, (void)v, (void)a, (void)move;
-    return false;
-  }
 
   // hbar at n points.
   virtual void depth(std::span<const double> x, std::span<const double> y,
@@ -64,12 +62,15 @@ class Model {
 
   // An order of the massive particles that makes the next update() cheaper (HPM: the spread's
   // register window, SplineGrid::window_order): order[k] is the particle to move to position k.
-  // False when the method has none (the default); the particles then keep their order.
-  virtual bool locality_order(const Particles& massive, std::vector<std::uint32_t>& order) const {
+  // Left empty (the default) when the method has none; the particles then keep their order.
+  virtual void locality_order(const Particles& massive, std::vector<std::uint32_t>& order) const {
     (void)massive;
-    (void)order;
-    return false;
+    order.clear();
   }
+
+  // The fused sweeps of the Strang step (strang_fused in integrators.hpp), when the method
+  // has them in its current configuration; nullptr (the default) when it has not.
+  virtual FusedSweeps* fused() { return nullptr; }
 
   // Length used to judge loop resolution (longest segment / dx): the HPM grid spacing, or the
   // SPH smoothing length.

@@ -504,4 +504,33 @@ std::string pv_loops_csv_rows(const PvSample& smp) {
   return s;
 }
 
+MeanVelocity::MeanVelocity(const Physics& phys, int n)
+    : dx_(phys.L / n),
+      grid_(n, phys.L, phys.x0, phys.y0),
+      h_(static_cast<std::size_t>(n) * n),
+      hu_(h_.size()),
+      hv_(h_.size()),
+      hp_(grid_.padded_size()),
+      hup_(hp_.size()),
+      hvp_(hp_.size()) {}
+
+void MeanVelocity::update(const Particles& p) {
+  grid_.spread3(p.x, p.y, p.m, p.u, p.v, 1.0 / (dx_ * dx_), h_, hu_, hv_);
+  grid_.fill_padded(h_, hp_);
+  grid_.fill_padded(hu_, hup_);
+  grid_.fill_padded(hv_, hvp_);
+}
+
+void MeanVelocity::evaluate(std::span<const double> x, std::span<const double> y, std::span<double> u,
+                            std::span<double> v) {
+  depth_.resize(x.size());
+  grid_.interpolate(hp_.data(), x, y, depth_);
+  grid_.interpolate2(hup_.data(), hvp_.data(), x, y, u, v);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double h = depth_[k];
+    u[k] = h > 0 ? u[k] / h : kNaN;
+    v[k] = h > 0 ? v[k] / h : kNaN;
+  }
+}
+
 }  // namespace kelvin

@@ -234,4 +234,26 @@ std::string pv_csv_row(const PvSample& s);
 std::string pv_loops_csv_header();
 std::string pv_loops_csv_rows(const PvSample& s);
 
+// The mass-weighted velocity field u-bar of paper eq. 3.4 at arbitrary points, from the same
+// gridded moments as the PV diagnostics above (SplineGrid::spread3 on an n x n grid):
+//   u-bar(x) = sum_ij (hu)_ij psi_ij(x) / sum_ij h_ij psi_ij(x)
+// (interpolated momentum over interpolated depth: the HPM counterpart of
+// sum_k m_k psi(x - X_k) u_k / sum_k m_k psi(x - X_k)). Used only by the deliberately wrong
+// tracers_follow_mean_velocity control (docs/method.md section 7 item 5): tracers moved with
+// u-bar are not the material loop of eq. 4.1, so their circulation is not conserved.
+class MeanVelocity {
+ public:
+  MeanVelocity(const Physics& phys, int n);
+  void update(const Particles& massive);  // spread the three moments
+  // u-bar at n points (x[i], y[i]); positions may be unwrapped. NaN where the depth is not > 0.
+  void evaluate(std::span<const double> x, std::span<const double> y, std::span<double> u,
+                std::span<double> v);
+
+ private:
+  double dx_;
+  SplineGrid grid_;
+  std::vector<double> h_, hu_, hv_, hp_, hup_, hvp_;  // n^2 and padded (n+3)^2
+  std::vector<double> depth_;                         // scratch: interpolated depth
+};
+
 }  // namespace kelvin

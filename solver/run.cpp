@@ -20,7 +20,7 @@ namespace kelvin {
 
 std::unique_ptr<Model> make_model(const RunConfig& cfg) {
   if (cfg.method == MethodKind::hpm)
-    return std::make_unique<HpmModel>(cfg.physics, cfg.hpm, cfg.controls.grid_gradient_force);
+    return std::make_unique<HpmModel>(cfg.physics, cfg.hpm, cfg.controls);
   return std::make_unique<SphModel>(cfg.physics, cfg.sph, cfg.physics.L / cfg.n_side);
 }
 

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "solver/hpm/hpm_model.hpp"
+#include "solver/pv.hpp"
 
 using namespace kelvin;
 
@@ -88,15 +89,13 @@ TEST(Hpm, GradientIsTheDerivativeOfTheInterpolant) {
   }
 }
 
-// Force = -grad H: central differences of the potential energy with respect to one particle's
-// position equal c0 m_k grad hbar(X_k). The error of the difference quotient has two parts,
-// measured on this case: truncation, proportional to eps^2 (1.2e-6 relative at eps = 1e-3), and
-// round-off, proportional to 1/eps (E ~ 800 carries ~1e-13 of summation and FFT round-off,
-// 9e-7 relative at eps = 1e-5). They balance near eps = 1e-4 at ~5e-8; the bound 1e-6 leaves
-// a factor 20 and would still catch a force that is off by one part in a million.
-TEST(Hpm, ForceIsMinusGradientOfEnergy) {
+namespace {
+// Largest relative mismatch between c0 m_k grad hbar(X_k) (the force the model applies, divided
+// by -1) and central differences of the potential energy H with respect to X_k, over four
+// particles of a jittered lattice with a depth bump, for the model built with `controls`.
+double force_energy_mismatch(const Controls& controls) {
   Physics ph;
-  HpmModel model(ph, HpmOptions{16, 2.0});
+  HpmModel model(ph, HpmOptions{16, 2.0}, controls);
   Particles p = jittered(ph, 32, 4);
   // Give the field structure: a depth bump so gradients are not tiny.
   for (std::size_t k = 0; k < p.size(); ++k) p.m[k] *= 1.0 + 0.3 * std::exp(-(p.x[k] * p.x[k] + p.y[k] * p.y[k]));
@@ -117,34 +116,72 @@ TEST(Hpm, ForceIsMinusGradientOfEnergy) {
     const double dEx = (energy_at(eps, 0) - energy_at(-eps, 0)) / (2 * eps);
     const double dEy = (energy_at(0, eps) - energy_at(0, -eps)) / (2 * eps);
     const double scale = std::hypot(fx, fy);
-    ASSERT_GT(scale, 1e-4);
+    EXPECT_GT(scale, 1e-4);
     worst = std::max({worst, std::abs(dEx - fx) / scale, std::abs(dEy - fy) / scale});
   }
+  return worst;
+}
+}  // namespace
+
+// Force = -grad H: central differences of the potential energy with respect to one particle's
+// position equal c0 m_k grad hbar(X_k). The error of the difference quotient has two parts,
+// measured on this case: truncation, proportional to eps^2 (1.2e-6 relative at eps = 1e-3), and
+// round-off, proportional to 1/eps (E ~ 800 carries ~1e-13 of summation and FFT round-off,
+// 9e-7 relative at eps = 1e-5). They balance near eps = 1e-4 at ~5e-8; the bound 1e-6 leaves
+// a factor 20 and would still catch a force that is off by one part in a million.
+TEST(Hpm, ForceIsMinusGradientOfEnergy) {
+  const double worst = force_energy_mismatch({});
   EXPECT_LT(worst, 1e-6);
   RecordProperty("worst_relative_mismatch", std::to_string(worst));
   std::printf("worst relative mismatch %.3e\n", worst);
 }
 
-TEST(Hpm, GridGradientControlIsNotTheGradient) {
-  // The negative control must differ measurably from the analytic gradient (else it tests nothing).
-  Physics ph;
-  Particles p = jittered(ph, 32, 5);
-  HpmModel good(ph, HpmOptions{16, 2.0}), bad(ph, HpmOptions{16, 2.0}, true);
-  good.update(p);
-  bad.update(p);
-  std::vector<double> g1x(p.size()), g1y(p.size()), g2x(p.size()), g2y(p.size());
-  good.gradient(p.x, p.y, g1x, g1y);
-  bad.gradient(p.x, p.y, g2x, g2y);
-  double diff = 0, norm = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    diff += std::pow(g1x[k] - g2x[k], 2) + std::pow(g1y[k] - g2y[k], 2);
-    norm += g1x[k] * g1x[k] + g1y[k] * g1y[k];
+// The same check run against the force controls (docs/method.md section 7 items 1 and 6): each
+// must fail the bound of ForceIsMinusGradientOfEnergy, by a margin (a factor 10 above 1e-6),
+// which is what catches the kernel-scale control that the circulation gate cannot see.
+TEST(Hpm, ForceControlsAreNotMinusGradientOfEnergy) {
+  for (int c = 0; c < 3; ++c) {
+    Controls ctl;
+    if (c == 0) ctl.grid_gradient = GridGradient::centred;
+    if (c == 1) ctl.grid_gradient = GridGradient::spectral;
+    if (c == 2) ctl.force_kernel_scale = 1.05;
+    const double worst = force_energy_mismatch(ctl);
+    std::printf("control %d: worst relative mismatch %.3e\n", c, worst);
+    RecordProperty("worst_relative_mismatch_control_" + std::to_string(c), std::to_string(worst));
+    EXPECT_GT(worst, 1e-5) << "control " << c << " passes the force = -grad H check";
   }
-  EXPECT_GT(std::sqrt(diff / norm), 1e-3);
-  EXPECT_LT(std::sqrt(diff / norm), 0.5);  // but still an approximation of it
 }
 
-// The fused gradient-and-kick sweep (issue 5) gives the values of gradient() followed by the
+TEST(Hpm, GridGradientControlIsNotTheGradient) {
+  // The negative controls must differ measurably from the analytic gradient (else they test
+  // nothing) but still approximate it.
+  Physics ph;
+  Particles p = jittered(ph, 32, 5);
+  HpmModel good(ph, HpmOptions{16, 2.0});
+  good.update(p);
+  std::vector<double> g1x(p.size()), g1y(p.size()), g2x(p.size()), g2y(p.size());
+  good.gradient(p.x, p.y, g1x, g1y);
+  for (GridGradient gg : {GridGradient::centred, GridGradient::spectral}) {
+    Controls ctl;
+    ctl.grid_gradient = gg;
+    HpmModel bad(ph, HpmOptions{16, 2.0}, ctl);
+    ASSERT_EQ(bad.fused(), nullptr) << "a control must keep the plain loops";
+    bad.update(p);
+    bad.gradient(p.x, p.y, g2x, g2y);
+    double diff = 0, norm = 0;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      diff += std::pow(g1x[k] - g2x[k], 2) + std::pow(g1y[k] - g2y[k], 2);
+      norm += g1x[k] * g1x[k] + g1y[k] * g1y[k];
+    }
+    const double rel = std::sqrt(diff / norm);
+    std::printf("%s: relative RMS difference from the analytic gradient %.3e\n",
+                gg == GridGradient::centred ? "centred" : "spectral", rel);
+    EXPECT_GT(rel, gg == GridGradient::centred ? 1e-3 : 1e-5);
+    EXPECT_LT(rel, 0.5);  // but still an approximation of it
+  }
+}
+
+// The fused gradient-and-kick sweep (FusedSweeps) gives the values of gradient() followed by the
 // kick loop, bitwise, for 4k + 1 points (a remainder after the blocks of four).
 TEST(Hpm, GradientKickIsGradientThenKick) {
   Physics ph;
@@ -163,7 +200,8 @@ TEST(Hpm, GradientKickIsGradientThenKick) {
   }
   std::vector<double> u2 = u1, v2 = v1;
   const double a = 0.0123;
-  ASSERT_TRUE(model.gradient_kick(p.x, p.y, gx1, gy1, u1, v1, a));
+  ASSERT_NE(model.fused(), nullptr);
+  model.fused()->gradient_kick(p.x, p.y, gx1, gy1, u1, v1, a);
   model.gradient(p.x, p.y, gx2, gy2);
   for (std::size_t k = 0; k < n; ++k) {  // the integrator's kick loop (kick_set)
     u2[k] -= a * gx2[k];
@@ -175,4 +213,36 @@ TEST(Hpm, GradientKickIsGradientThenKick) {
     ASSERT_EQ(u1[k], u2[k]) << k;
     ASSERT_EQ(v1[k], v2[k]) << k;
   }
+}
+
+// u-bar (eq. 3.4, the tracers_follow_mean_velocity control's field) of particles that all move
+// with one velocity is that velocity at every point, to round-off: the interpolated momentum is
+// the interpolated depth times it. Non-uniform masses and jitter make the depth non-uniform.
+TEST(Hpm, MeanVelocityOfAUniformFlowIsThatFlow) {
+  Physics ph;
+  Particles p = jittered(ph, 40, 9);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p.u[k] = 0.7;
+    p.v[k] = -1.3;
+  }
+  MeanVelocity mv(ph, 16);
+  mv.update(p);
+  std::vector<double> x, y;
+  for (int i = 0; i < 50; ++i) {
+    x.push_back(ph.x0 + 0.137 * i * ph.L);  // unwrapped beyond the box for i > 7
+    y.push_back(ph.y0 + 0.071 * i * ph.L - 0.3);
+  }
+  std::vector<double> u(x.size()), v(x.size());
+  mv.evaluate(x, y, u, v);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    EXPECT_NEAR(u[k], 0.7, 1e-14) << k;
+    EXPECT_NEAR(v[k], -1.3, 1e-14) << k;
+  }
+  // A sheared flow is not reproduced exactly (the test above is not vacuous): u = y.
+  for (std::size_t k = 0; k < p.size(); ++k) p.u[k] = p.y[k];
+  mv.update(p);
+  mv.evaluate(x, y, u, v);
+  double err = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) err = std::max(err, std::abs(u[k] - ph.wrap_y(y[k])));
+  EXPECT_GT(err, 1e-6);
 }

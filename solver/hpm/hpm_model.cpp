@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "solver/bspline.hpp"
 
 namespace kelvin {
 
@@ -14,12 +15,14 @@ namespace {
 inline int fold(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
 }  // namespace
 
-HpmModel::HpmModel(const Physics& phys, const HpmOptions& opt, bool grid_gradient_force)
+HpmModel::HpmModel(const Physics& phys, const HpmOptions& opt, const Controls& controls)
     : phys_(phys),
       n_(opt.grid),
       dx_(phys.L / opt.grid),
       alpha_(opt.alpha_dx * phys.L / opt.grid),
-      grid_gradient_force_(grid_gradient_force),
+      grid_gradient_(controls.grid_gradient),
+      kernel_scale_(controls.force_kernel_scale),
+      correct_force_(grid_gradient_ == GridGradient::off && kernel_scale_ == 1.0),
       grid_(std::max(opt.grid, 4), phys.L, phys.x0, phys.y0),
       h_(static_cast<std::size_t>(n_) * n_, 0.0),
       g_(static_cast<std::size_t>(n_) * n_, 0.0),
@@ -35,7 +38,12 @@ HpmModel::HpmModel(const Physics& phys, const HpmOptions& opt, bool grid_gradien
       const int mx = i <= n_ / 2 ? i : i - n_;
       symbol_[static_cast<std::size_t>(i) * nc + j] = smoothing_symbol(mx, j) * norm;
     }
-  if (grid_gradient_force_) {
+  if (grid_gradient_ != GridGradient::off && kernel_scale_ != 1.0)
+    throw std::invalid_argument("HPM: the grid-gradient and kernel-scale controls are exclusive");
+  if (!(kernel_scale_ >= 1.0 && kernel_scale_ <= 2.0))
+    throw std::invalid_argument("HPM: force_kernel_scale must lie in [1, 2]");
+  if (grid_gradient_ == GridGradient::spectral) ghat_.resize(symbol_.size());
+  if (grid_gradient_ != GridGradient::off) {
     gdx_.assign(g_.size(), 0.0);
     gdy_.assign(g_.size(), 0.0);
     gdxp_.assign(gp_.size(), 0.0);
@@ -59,10 +67,11 @@ void HpmModel::smooth() {
   std::complex<double>* spec = fft_.spectrum();
   const std::size_t ns = symbol_.size();
   for (std::size_t q = 0; q < ns; ++q) spec[q] *= symbol_[q];
+  if (grid_gradient_ == GridGradient::spectral) std::copy(spec, spec + ns, ghat_.begin());
   fft_.backward();
   std::copy(fft_.real(), fft_.real() + g_.size(), g_.begin());
   grid_.fill_padded(g_, gp_);
-  if (grid_gradient_force_) {
+  if (grid_gradient_ == GridGradient::centred) {
     // Negative control: centred differences on the grid (not the gradient of the interpolant).
     const double inv2dx = 0.5 / dx_;
     for (int i = 0; i < n_; ++i)
@@ -73,6 +82,28 @@ void HpmModel::smooth() {
         gdy_[q] = (g_[static_cast<std::size_t>(i) * n_ + fold(j + 1, n_)] -
                    g_[static_cast<std::size_t>(i) * n_ + fold(j - 1, n_)]) * inv2dx;
       }
+  } else if (grid_gradient_ == GridGradient::spectral) {
+    // Negative control: the spectral derivatives (d_x g)_hat = i kx g_hat, (d_y g)_hat = i ky g_hat
+    // (the normalisation is already in g_hat); the Nyquist modes, where an odd derivative has
+    // no real representation, are dropped, as in the PV diagnostics' curl (pv.cpp).
+    const int nc = fft_.n_complex();
+    const double kk = 2 * std::numbers::pi / phys_.L;
+    for (int d = 0; d < 2; ++d) {
+      for (int i = 0; i < n_; ++i) {
+        const int mx = i <= n_ / 2 ? i : i - n_;
+        const double kx = (2 * i == n_) ? 0.0 : kk * mx;
+        for (int j = 0; j < nc; ++j) {
+          const double ky = (2 * j == n_) ? 0.0 : kk * j;
+          const std::size_t q = static_cast<std::size_t>(i) * nc + j;
+          spec[q] = std::complex<double>(0.0, d == 0 ? kx : ky) * ghat_[q];
+        }
+      }
+      fft_.backward();
+      std::vector<double>& out = d == 0 ? gdx_ : gdy_;
+      std::copy(fft_.real(), fft_.real() + out.size(), out.begin());
+    }
+  }
+  if (grid_gradient_ != GridGradient::off) {
     grid_.fill_padded(gdx_, gdxp_);
     grid_.fill_padded(gdy_, gdyp_);
   }
@@ -89,37 +120,78 @@ void HpmModel::update(const Particles& massive) {
 }
 
 // The sub-flow rides along the spread (SplineGrid::spread with a move): one pass over the
-// particles. The grid-gradient control has the same spread, so it fuses too.
-bool HpmModel::update_moving(Particles& massive, const MoveRange& move) {
+// particles.
+void HpmModel::update_moving(Particles& massive, const MoveRange& move) {
   grid_.spread(massive.x, massive.y, massive.m, 1.0 / (dx_ * dx_), h_, &move);
   smooth();
-  return true;
 }
 
 // Step 4: grad hbar(x) = dx^-1 sum_ij g_ij (B'(sx - i) B(sy - j), B(sx - i) B'(sy - j)).
 void HpmModel::gradient(std::span<const double> x, std::span<const double> y,
                         std::span<double> gx, std::span<double> gy) const {
-  if (!grid_gradient_force_) {
-    grid_.gradient(gp_.data(), x, y, gx, gy);
-  } else {
-    // Negative control: interpolate the centred grid differences with psi.
+  if (grid_gradient_ != GridGradient::off) {
+    // Negative control: interpolate the grid differences with psi.
     grid_.interpolate2(gdxp_.data(), gdyp_.data(), x, y, gx, gy);
+  } else if (kernel_scale_ != 1.0) {
+    scaled_gather(x, y, nullptr, gx.data(), gy.data());
+  } else {
+    grid_.gradient(gp_.data(), x, y, gx, gy);
   }
 }
 
-// Step 4 with the kick in the same sweep (the grid-gradient control keeps the two loops).
-bool HpmModel::gradient_kick(std::span<const double> x, std::span<const double> y,
+// Step 4 with the kick in the same sweep (FusedSweeps; only for the correct force).
+void HpmModel::gradient_kick(std::span<const double> x, std::span<const double> y,
                              std::span<double> gx, std::span<double> gy, std::span<double> u,
                              std::span<double> v, double a, const MoveRange* move) const {
-  if (grid_gradient_force_) return false;
+  if (!correct_force_) throw std::logic_error("HPM: fused sweeps used under a force control");
   grid_.gradient(gp_.data(), x, y, gx, gy, GridKick{u.data(), v.data(), a}, move);
-  return true;
 }
 
-// Step 3: hbar(x) = sum_ij g_ij psi_ij(x).
+// Step 3: hbar(x) = sum_ij g_ij psi_ij(x) (psi^s_ij under the kernel-scale control).
 void HpmModel::depth(std::span<const double> x, std::span<const double> y,
                      std::span<double> h) const {
-  grid_.interpolate(gp_.data(), x, y, h);
+  if (kernel_scale_ != 1.0) scaled_gather(x, y, h.data(), nullptr, nullptr);
+  else grid_.interpolate(gp_.data(), x, y, h);
+}
+
+// The kernel-scale control: with w = s dx and r = (x - x_i) / w,
+//   hbar^s(x) = s^-2 sum_ij g_ij B(r_i) B(r_j),  grad hbar^s(x) = s^-2 w^-1 sum_ij g_ij (B'(r_i) B(r_j), B(r_i) B'(r_j)),
+// over the nodes with |r| < 2 (indices folded). The factor s^-2 makes the weights sum to one up
+// to the aliasing ripple of B on a lattice of spacing 1/s (|B_hat(2 pi s)| = sinc^4(pi s), 5e-6
+// of the mean at s = 1.05). Each point is computed by one thread.
+void HpmModel::scaled_gather(std::span<const double> x, std::span<const double> y, double* h, double* gx,
+                             double* gy) const {
+  const double s = kernel_scale_, w = s * dx_, norm = 1.0 / (s * s);
+  const int reach = static_cast<int>(std::ceil(2 * s));
+  const auto n = static_cast<std::ptrdiff_t>(x.size());
+#pragma omp parallel for schedule(static) if (n >= 4096)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const double px = phys_.wrap_x(x[k]), py = phys_.wrap_y(y[k]);
+    const double sx = (px - phys_.x0) / dx_, sy = (py - phys_.y0) / dx_;
+    const int ix = static_cast<int>(std::floor(sx)), iy = static_cast<int>(std::floor(sy));
+    double bx[16], dbx[16], by[16], dby[16];  // reach <= 4: at most 2 * 4 + 2 nodes a direction
+    const int m = 2 * reach + 2;
+    for (int a = 0; a < m; ++a) {
+      const double rx = (sx - (ix - reach + a)) * dx_ / w, ry = (sy - (iy - reach + a)) * dx_ / w;
+      bx[a] = CubicBSpline::value(rx);
+      dbx[a] = CubicBSpline::derivative(rx) / w;
+      by[a] = CubicBSpline::value(ry);
+      dby[a] = CubicBSpline::derivative(ry) / w;
+    }
+    double sh = 0, sgx = 0, sgy = 0;
+    for (int a = 0; a < m; ++a) {
+      const std::size_t row = static_cast<std::size_t>(((ix - reach + a) % n_ + n_) % n_) * n_;
+      for (int b = 0; b < m; ++b) {
+        const double gv = g_[row + static_cast<std::size_t>(((iy - reach + b) % n_ + n_) % n_)];
+        sh += gv * bx[a] * by[b];
+        sgx += gv * dbx[a] * by[b];
+        sgy += gv * bx[a] * dby[b];
+      }
+    }
+    if (h) h[k] = norm * sh;
+    if (gx) gx[k] = norm * sgx;
+    if (gy) gy[k] = norm * sgy;
+  }
 }
 
 // Eq. 5.3, potential part: (c0/2) dx^2 sum_ij h_ij g_ij.
