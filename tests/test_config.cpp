@@ -427,3 +427,58 @@ TEST(Config, ReadmeKeyTableIsCurrent) {
 }
 
 }  // namespace
+
+// The negative controls of docs/method.md sections 3 and 7 added with the spectral grid gradient,
+// the mean-velocity tracers, the kernel-scale force and the midpoint-Coriolis Verlet: accepted
+// where valid, each bad value refused with a message naming the key and the allowed values.
+TEST(Config, SubtleNegativeControls) {
+  using kelvin::GridGradient;
+  EXPECT_EQ(parse_config(k_minimal, "case.toml").controls.grid_gradient, GridGradient::off);
+  EXPECT_EQ(parse_config("[controls]\ngrid_gradient = \"spectral\"\n" + k_minimal, "case.toml").controls.grid_gradient,
+            GridGradient::spectral);
+  EXPECT_EQ(parse_config("[controls]\ngrid_gradient = \"centred\"\n" + k_minimal, "case.toml").controls.grid_gradient,
+            GridGradient::centred);
+  // The old boolean is an alias of "centred", in any key order; false leaves grid_gradient alone
+  // (the shipped case files carry grid_gradient_force = false and studies set grid_gradient).
+  EXPECT_EQ(parse_config("[controls]\ngrid_gradient_force = true\n" + k_minimal, "case.toml").controls.grid_gradient,
+            GridGradient::centred);
+  EXPECT_EQ(parse_config("[controls]\ngrid_gradient_force = false\ngrid_gradient = \"spectral\"\n" + k_minimal,
+                         "case.toml").controls.grid_gradient, GridGradient::spectral);
+  EXPECT_EQ(parse_config("[controls]\ngrid_gradient_force = false\n" + k_minimal, "case.toml", {"controls.grid_gradient=spectral"})
+                .controls.grid_gradient, GridGradient::spectral);
+  expect_error("[controls]\ngrid_gradient_force = true\ngrid_gradient = \"spectral\"\n" + k_minimal,
+               {"controls.grid_gradient_force", "conflicts", "spectral"});
+  expect_error("[controls]\ngrid_gradient = \"forward\"\n" + k_minimal,
+               {"controls.grid_gradient", "\"forward\"", "\"off\", \"centred\", \"spectral\""});
+  expect_error("[method]\nname = \"sph\"\n[controls]\ngrid_gradient = \"spectral\"\n" + k_minimal,
+               {"controls.grid_gradient", "hpm"});
+
+  EXPECT_TRUE(parse_config("[controls]\ntracers_follow_mean_velocity = true\n" + k_minimal, "case.toml")
+                  .controls.tracers_follow_mean_velocity);
+  expect_error("[method]\nname = \"sph\"\n[controls]\ntracers_follow_mean_velocity = true\n" + k_minimal,
+               {"controls.tracers_follow_mean_velocity", "hpm"});
+
+  EXPECT_DOUBLE_EQ(parse_config("[controls]\nforce_kernel_scale = 1.05\n" + k_minimal, "case.toml").controls.force_kernel_scale,
+                   1.05);
+  expect_error("[controls]\nforce_kernel_scale = 0.9\n" + k_minimal, {"controls.force_kernel_scale = 0.9", "[1, 2]"});
+  expect_error("[controls]\nforce_kernel_scale = 2.5\n" + k_minimal, {"controls.force_kernel_scale = 2.5", "[1, 2]"});
+  expect_error("[method]\nname = \"sph\"\n[controls]\nforce_kernel_scale = 1.05\n" + k_minimal,
+               {"controls.force_kernel_scale", "hpm"});
+  expect_error("[controls]\nforce_kernel_scale = 1.05\ngrid_gradient = \"centred\"\n" + k_minimal,
+               {"controls.force_kernel_scale", "grid-gradient", "choose one"});
+
+  // The midpoint-Coriolis Verlet is a valid integrator, documented as a negative control.
+  EXPECT_EQ(parse_config("[time]\nintegrator = \"verlet_midpoint_coriolis\"\n" + k_minimal, "case.toml").integrator,
+            "verlet_midpoint_coriolis");
+  expect_error("[time]\nintegrator = \"verlet_midpoint\"\n" + k_minimal,
+               {"time.integrator", "\"verlet_midpoint_coriolis\""});
+}
+
+// `kelvin keys` lists every integrator of the registry with its description, the negative
+// control with its label, and the new control keys.
+TEST(Config, KeysListTheControlsWithTheirLabels) {
+  const std::string md = kelvin::config_keys_markdown();
+  for (const char* f : {"verlet_midpoint_coriolis", "DELIBERATELY WRONG for circulation", "controls.grid_gradient",
+                        "controls.tracers_follow_mean_velocity", "controls.force_kernel_scale"})
+    EXPECT_NE(md.find(f), std::string::npos) << "missing '" << f << "'";
+}

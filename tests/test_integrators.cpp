@@ -1,8 +1,11 @@
-// Integrators (METHOD 3): every entry of the registry is checked for what it claims.
+// Integrators (docs/method.md section 3): every entry of the registry is checked for what it claims.
 //   - reversibility: n steps, flip velocities and f0, n steps, back to the start;
 //   - symplecticity: the step's Jacobian D preserves the rotating-frame two-form,
 //     D^T W D = W with W = [[-m f0 J, -m I], [m I, 0]] per particle (z = (X, u));
 //   - energy error of order 2 (Strang, Verlet) and 4 (Yoshida) in dt;
+//   - circulation: round-off in time for the symplectic schemes, O(dt^2) for the
+//     midpoint-Coriolis Verlet control;
+//   - the fused Strang step against K R K, bitwise;
 //   - RK4 drifts secularly where Strang stays bounded;
 //   - SPH with f0 = 0 conserves linear momentum, and in free space angular momentum, to round-off.
 #include <gtest/gtest.h>
@@ -12,9 +15,12 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <string>
 #include <random>
 
 #include "solver/hpm/hpm_model.hpp"
+#include "solver/pv.hpp"
 #include "test_support.hpp"
 
 using namespace kelvin;
@@ -32,6 +38,11 @@ TEST(Integrators, RegistryIsConsistent) {
   }
   EXPECT_EQ(find_integrator("strang").order, 2);
   EXPECT_THROW(find_integrator("leapfrog2"), std::invalid_argument);
+  // A scheme kept as a negative control says so in its description; correct ones do not.
+  for (const auto& it : reg)
+    EXPECT_EQ(it.control, it.description.find("DELIBERATELY WRONG") != std::string_view::npos) << it.name;
+  EXPECT_TRUE(find_integrator("verlet_midpoint_coriolis").control);
+  EXPECT_FALSE(find_integrator("verlet").control);
 }
 
 TEST(Integrators, FieldUpdatesPerStepAsDeclared) {
@@ -98,8 +109,9 @@ Eigen::VectorXd step_map(const RunConfig& cfg, const Particles& start, const Int
 // D^T W D - W, relative to max |W|, for each integrator on 16 particles with a large step
 // (dt = 0.1). The Jacobian comes from central differences (eps = 1e-6: truncation ~1e-12,
 // round-off ~1e-10), so "symplectic" means a defect below 1e-8 and "not symplectic" one above
-// 1e-6; measured: Strang and Yoshida at the noise floor, RK4 3e-5, Verlet 3e-3 (its midpoint
-// Coriolis kick is not a symplectic map of this two-form, although the step is reversible).
+// 1e-6; measured: Strang, Verlet and Yoshida at the noise floor, RK4 3e-5,
+// verlet_midpoint_coriolis 3e-3 (its midpoint Coriolis kick is not a symplectic map of this
+// two-form, although the step is reversible).
 TEST(Integrators, SymplecticWhereClaimed) {
   RunConfig cfg = small_two_vortex(4, 8);
   cfg.rings.clear();
@@ -140,8 +152,11 @@ TEST(Integrators, SymplecticWhereClaimed) {
 }
 
 namespace {
-double max_energy_error(const IntegratorInfo& it, double dt, double t_end, int n_side = 32, int grid = 16) {
-  Sim s(small_two_vortex(n_side, grid));
+double max_energy_error(const IntegratorInfo& it, double dt, double t_end, int n_side = 32, int grid = 16,
+                        const Controls& controls = {}) {
+  RunConfig c = small_two_vortex(n_side, grid);
+  c.controls = controls;
+  Sim s(c);
   s.cfg.rings.clear();
   const Conserved q0 = s.conserved();
   const double avail = available_energy(s.cfg.physics, q0.energy, q0.mass);
@@ -248,101 +263,87 @@ TEST(Conservation, SphLinearMomentumWithoutRotation) {
   }
 }
 
-// kick_rotate (the Strang step's fused first half kick and rotation, issue 5) gives the values
-// of kick() then drift_rotate(), bitwise, for particles and tracers, with counts that leave a
-// remainder after the SIMD blocks of four (15^2 = 225 particles, 63 tracers).
-TEST(Integrators, KickRotateIsKickThenRotate) {
-  RunConfig c = small_two_vortex(15, 16);
-  c.rings[0].M = 63;
-  c.rings[0].sample_M = {63};
-  Sim a(c), b(c);
-  for (int step = 0; step < 5; ++step) {
-    kick(*a.sys, 0.005);
-    drift_rotate(*a.sys, 0.01);
-    kick_rotate(*b.sys, 0.005, 0.01);
-    kick(*a.sys, 0.005);
-    kick(*b.sys, 0.005);
-  }
-  for (auto [pa, pb] : {std::pair{&a.p, &b.p}, std::pair{&a.tr.p, &b.tr.p}})
-    for (std::size_t k = 0; k < pa->size(); ++k) {
-      ASSERT_EQ(pa->x[k], pb->x[k]) << k;
-      ASSERT_EQ(pa->y[k], pb->y[k]) << k;
-      ASSERT_EQ(pa->u[k], pb->u[k]) << k;
-      ASSERT_EQ(pa->v[k], pb->v[k]) << k;
-    }
-}
-
-// kick_rotate's massive sweep rides along the HPM spread (Model::update_moving): the positions,
-// velocities and the spread depth are bitwise those of rotating first and then rebuilding the
-// field. N = 47^2 is odd and above the spread's threading threshold (two chunks on two
-// threads, whose ranges end in a partial block of four), and some particles cross several
-// boxes in the step (the per-range Physics::wrap fallback).
-TEST(Integrators, RotationInsideTheSpreadIsRotationThenSpread) {
+// strang_fused (the one optimisation of the Strang step) gives the values of the plain
+// composition kick(dt/2); drift_rotate(dt); kick(dt/2), bitwise, for particles, tracers, the
+// spread depth and the gradients kept for the next step, with one field rebuild per step.
+// N = 47^2 is odd and above the spread's threading threshold (two chunks on two threads, whose
+// ranges end in a partial block of eight); M = 3001 tracers: above the gathers' threading
+// threshold and a partial block at the end; particles and a tracer cross several boxes in a
+// step (the per-range Physics::wrap fallback), and a sort for locality is due every other step
+// (the fused step then keeps the move and the spread apart). The suite runs on 1 and 2 threads.
+TEST(Integrators, StrangFusedIsKickRotateKick) {
   RunConfig c = small_two_vortex(47, 16);
+  c.rings[0].M = 3001;
+  c.rings[0].sample_M = {3001};
   Sim a(c), b(c);
   ASSERT_EQ(a.model->name(), "hpm");
+  ASSERT_TRUE(strang_fusable(*b.sys));
   for (Sim* s : {&a, &b}) {
-    s->sys->ensure_field();
-    s->sys->evaluate_gradients();
+    s->sys->sort_every = 2;
     for (std::size_t k : {std::size_t{3}, std::size_t{1104}, a.p.size() - 1}) {
       s->p.u[k] = 3.7 * s->sys->phys.L / 0.01;
       s->p.v[k] = -2.2 * s->sys->phys.L / 0.01;
     }
+    s->tr.p.u[1500] = 2.6 * s->sys->phys.L / 0.01;
   }
-  for (int step = 0; step < 3; ++step) {
-    kick(*a.sys, 0.005);
-    drift_rotate(*a.sys, 0.01);
-    a.sys->ensure_field();
+  const double dt = 0.01;
+  for (long step = 1; step <= 4; ++step) {
+    a.sys->before_step(step);
+    kick(*a.sys, 0.5 * dt);
+    drift_rotate(*a.sys, dt);
+    kick(*a.sys, 0.5 * dt);
+    b.sys->before_step(step);
     const long updates = b.sys->field_updates;
-    kick_rotate(*b.sys, 0.005, 0.01);
-    ASSERT_TRUE(b.sys->field_current) << "the field was not rebuilt along the sweep";
-    ASSERT_EQ(b.sys->field_updates, updates + 1);
+    strang_fused(*b.sys, dt);
+    ASSERT_TRUE(b.sys->field_current && b.sys->gradients_current);
+    ASSERT_EQ(b.sys->field_updates, updates + (step == 1 ? 2 : 1));  // step 1 builds the initial field too
+    ASSERT_EQ(a.sys->sorts, b.sys->sorts);
     const auto& ha = dynamic_cast<const HpmModel&>(*a.model).grid_depth();
     const auto& hb = dynamic_cast<const HpmModel&>(*b.model).grid_depth();
     for (std::size_t q = 0; q < ha.size(); ++q) ASSERT_EQ(ha[q], hb[q]) << "step " << step << " node " << q;
+    for (auto [pa, pb] : {std::pair{&a.p, &b.p}, std::pair{&a.tr.p, &b.tr.p}})
+      for (std::size_t k = 0; k < pa->size(); ++k) {
+        ASSERT_EQ(pa->x[k], pb->x[k]) << "step " << step << " point " << k;
+        ASSERT_EQ(pa->y[k], pb->y[k]) << k;
+        ASSERT_EQ(pa->u[k], pb->u[k]) << k;
+        ASSERT_EQ(pa->v[k], pb->v[k]) << k;
+      }
     for (std::size_t k = 0; k < a.p.size(); ++k) {
-      ASSERT_EQ(a.p.x[k], b.p.x[k]) << k;
-      ASSERT_EQ(a.p.y[k], b.p.y[k]) << k;
-      ASSERT_EQ(a.p.u[k], b.p.u[k]) << k;
-      ASSERT_EQ(a.p.v[k], b.p.v[k]) << k;
+      ASSERT_EQ(a.sys->gx[k], b.sys->gx[k]) << k;
       ASSERT_GE(b.p.x[k], b.sys->phys.x0) << k;
       ASSERT_LT(b.p.x[k], b.sys->phys.x0 + b.sys->phys.L) << k;
     }
-    kick(*a.sys, 0.005);
-    kick(*b.sys, 0.005);
+    for (std::size_t k = 0; k < a.tr.size(); ++k) {
+      ASSERT_EQ(a.sys->tgx[k], b.sys->tgx[k]) << k;
+      ASSERT_EQ(a.sys->tgy[k], b.sys->tgy[k]) << k;
+    }
   }
+  EXPECT_EQ(b.sys->sorts, 2);
 }
 
-// The Strang step's fused sweeps (kick_rotate_kick: the tracers' kick and rotation inside their
-// gather) against kick_rotate then kick, bitwise, for particles and tracers. M = 3001 tracers:
-// above the gathers' threading threshold, several moved ranges of 512 per thread and a partial
-// block of four at the end; one tracer crosses several boxes per step. With and without the
-// wrap_tracers control.
-TEST(Integrators, KickRotateKickIsKickRotateThenKick) {
-  for (bool wrap_tracers : {false, true}) {
-    RunConfig c = small_two_vortex(32, 16);
-    c.rings[0].M = 3001;
-    c.rings[0].sample_M = {3001};
-    c.controls.wrap_tracers = wrap_tracers;
-    Sim a(c), b(c);
-    for (Sim* s : {&a, &b}) s->tr.p.u[1500] = 2.6 * s->sys->phys.L / 0.01;
-    for (int step = 0; step < 4; ++step) {
-      kick_rotate(*a.sys, 0.005, 0.01);
-      kick(*a.sys, 0.005);
-      kick_rotate_kick(*b.sys, 0.005, 0.01);
-      ASSERT_TRUE(b.sys->gradients_current);
-      for (auto [pa, pb] : {std::pair{&a.p, &b.p}, std::pair{&a.tr.p, &b.tr.p}})
-        for (std::size_t k = 0; k < pa->size(); ++k) {
-          ASSERT_EQ(pa->x[k], pb->x[k]) << "wrap_tracers " << wrap_tracers << " step " << step << " point " << k;
-          ASSERT_EQ(pa->y[k], pb->y[k]) << k;
-          ASSERT_EQ(pa->u[k], pb->u[k]) << k;
-          ASSERT_EQ(pa->v[k], pb->v[k]) << k;
-        }
-      for (std::size_t k = 0; k < a.tr.size(); ++k) {
-        ASSERT_EQ(a.sys->tgx[k], b.sys->tgx[k]) << k;
-        ASSERT_EQ(a.sys->tgy[k], b.sys->tgy[k]) << k;
-      }
-    }
+// The fused step is chosen only when its preconditions hold: a control or a model without
+// fused sweeps (SPH, or HPM under a force control) takes the plain composition, and calling
+// strang_fused there is refused.
+TEST(Integrators, StrangFusedOnlyWherePreconditionsHold) {
+  {
+    RunConfig c = small_two_vortex(16, 16);
+    c.controls.explicit_coriolis = true;
+    Sim s(c);
+    EXPECT_FALSE(strang_fusable(*s.sys));
+    EXPECT_THROW(strang_fused(*s.sys, 0.01), std::logic_error);
+  }
+  {
+    RunConfig c = small_two_vortex(16, 16);
+    c.controls.force_kernel_scale = 1.05;
+    Sim s(c);
+    EXPECT_FALSE(strang_fusable(*s.sys));
+  }
+  {
+    RunConfig c = small_two_vortex(16, 16);
+    c.method = MethodKind::sph;
+    Sim s(c);
+    EXPECT_FALSE(strang_fusable(*s.sys));
+    EXPECT_THROW(strang_fused(*s.sys, 0.01), std::logic_error);
   }
 }
 
@@ -378,4 +379,119 @@ TEST(Integrators, RotationWrapsEveryParticleIntoTheBox) {
     EXPECT_NEAR(std::remainder(s.p.x[k] - ex, ph.L), 0.0, 1e-12 * ph.L) << k;
     EXPECT_NEAR(std::remainder(s.p.y[k] - ey, ph.L), 0.0, 1e-12 * ph.L) << k;
   }
+}
+
+namespace {
+// Richardson limit in M of the loop circulation error at t_end, e_inf = e_M + (e_M - e_{M/2})/3
+// (the loop quadrature error is O(M^-2)), for `it` at step dt on the small two-vortex case.
+// What is left is the time discretisation's circulation defect.
+double circulation_defect(const IntegratorInfo& it, double dt, double t_end, const Controls& controls = {}) {
+  RunConfig c = small_two_vortex(32, 16);
+  c.rings[0].M = 1600;
+  c.rings[0].sample_M = {800, 1600};
+  c.controls = controls;
+  Sim s(c);
+  const Ring& ring = s.tr.rings[0];
+  const double f0 = c.physics.f0;
+  const double c800 = circulation(s.tr, ring, 800, f0, true), c1600 = circulation(s.tr, ring, 1600, f0, true);
+  s.steps(it, dt, std::lround(t_end / dt));
+  const double e800 = (circulation(s.tr, ring, 800, f0, true) - c800) / c800;
+  const double e1600 = (circulation(s.tr, ring, 1600, f0, true) - c1600) / c1600;
+  return e1600 + (e1600 - e800) / 3;
+}
+}  // namespace
+
+// The midpoint-Coriolis Verlet (a negative control) loses circulation at O(dt^2): its defect
+// (the Richardson limit in M, so that the loop quadrature error is gone) falls 4x when dt
+// halves. The symplectic schemes keep circulation to round-off in time: their limit is far
+// below the control's at every dt (what remains is the O(M^-4) Richardson remainder and
+// round-off). Measured over one revolution at dt = 0.04, 0.02, 0.01: the control 2.65e-6,
+// 6.61e-7, 1.65e-7 (ratios 4.02, 4.00); Strang, Verlet and Yoshida 7e-13 ... 4e-12. Bounds:
+// the ratio within 10% of 4 (its O(dt^2) relative correction is under 1% here), and a correct
+// scheme's limit below 1e-3 of the control's (a factor 1e3 from the measured 1e-6).
+TEST(Integrators, CirculationDefectInTime) {
+  const double t_end = 2.0;  // one revolution
+  std::map<std::string, std::array<double, 3>> e;
+  for (const auto& it : integrator_registry()) {
+    if (it.name == "rk4") continue;  // not symplectic and not a control: no claim
+    const double dt0 = 0.04;
+    auto& ei = e[std::string(it.name)];
+    for (int j = 0; j < 3; ++j) ei[j] = circulation_defect(it, dt0 / (1 << j), t_end);
+    std::printf("%-26s e_inf %.3e %.3e %.3e at dt = 0.04, 0.02, 0.01: ratios %.3f %.3f\n",
+                std::string(it.name).c_str(), ei[0], ei[1], ei[2], ei[0] / ei[1], ei[1] / ei[2]);
+    RecordProperty(std::string(it.name) + "_circulation_defect_dt_0.01", std::to_string(ei[2]));
+  }
+  const auto& ctl = e.at("verlet_midpoint_coriolis");
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(ctl[j] / ctl[j + 1], 4.0, 0.4) << "dt = " << 0.04 / (1 << j);
+  for (const auto& it : integrator_registry()) {
+    if (!it.symplectic) continue;
+    for (int j = 0; j < 3; ++j)
+      EXPECT_LT(std::abs(e.at(std::string(it.name))[j]), 1e-3 * std::abs(ctl[j])) << it.name << " j " << j;
+  }
+}
+
+// The force-kernel-scale control (docs/method.md section 7 item 6: the force from the B-spline
+// of width 1.05 dx while the spread uses dx) keeps circulation (its force is the gradient of a
+// field in x), so the circulation check cannot see it: its loop error still falls as M^-2
+// (measured over one revolution at dt = 0.01: e_M = -1.050e-5, -2.629e-6 at M = 3200, 6400,
+// ratio 3.99, the same at dt = 0.005). The energy check does see it: H is not conserved by its
+// flow, and the error does not fall with dt (measured 5.85e-2 of the available energy at both
+// dt = 0.01 and 0.005, against Strang's 2.53e-6 and 6.14e-7). Bounds: the control's energy
+// error above 1e3 times Strang's and falling by less than 1.5x when dt halves (Strang's falls
+// 4x); its circulation ratio within 10% of 4.
+TEST(Integrators, ForceKernelScaleControlIsCaughtByEnergyNotCirculation) {
+  Controls ctl;
+  ctl.force_kernel_scale = 1.05;
+  const IntegratorInfo& strang = find_integrator("strang");
+  const double good1 = max_energy_error(strang, 0.01, 2.0), good2 = max_energy_error(strang, 0.005, 2.0);
+  const double bad1 = max_energy_error(strang, 0.01, 2.0, 32, 16, ctl), bad2 = max_energy_error(strang, 0.005, 2.0, 32, 16, ctl);
+  std::printf("max energy error: strang %.3e, %.3e; control %.3e, %.3e at dt = 0.01, 0.005\n", good1, good2, bad1, bad2);
+  EXPECT_GT(bad2, 1e3 * good2);
+  EXPECT_LT(bad1 / bad2, 1.5) << "the control's energy error falls with dt like a correct scheme's";
+  EXPECT_NEAR(good1 / good2, 4.0, 0.6);
+  RunConfig c = small_two_vortex(32, 16);
+  c.rings[0].M = 6400;
+  c.rings[0].sample_M = {3200, 6400};
+  c.controls = ctl;
+  Sim s(c);
+  const Ring& ring = s.tr.rings[0];
+  const double f0 = c.physics.f0;
+  const double c3200 = circulation(s.tr, ring, 3200, f0, true), c6400 = circulation(s.tr, ring, 6400, f0, true);
+  s.steps(strang, 0.01, 200);
+  const double e3200 = (circulation(s.tr, ring, 3200, f0, true) - c3200) / c3200;
+  const double e6400 = (circulation(s.tr, ring, 6400, f0, true) - c6400) / c6400;
+  std::printf("control: e_M = %.4e, %.4e at M = 3200, 6400: ratio %.3f\n", e3200, e6400, e3200 / e6400);
+  EXPECT_NEAR(e3200 / e6400, 4.0, 0.4) << "the circulation check sees the kernel-scale control after all";
+}
+
+// The tracers_follow_mean_velocity control (docs/method.md section 7 item 5): after a kick the
+// tracers carry u-bar(X_t) of the massive particles (eq. 3.4: interpolated momentum over
+// interpolated depth), and R moves them with it, X_t <- X_t + tau u_t, keeping it.
+TEST(Integrators, MeanVelocityControlMovesTracersWithUbar) {
+  RunConfig c = small_two_vortex(32, 16);
+  c.controls.tracers_follow_mean_velocity = true;
+  Sim s(c);
+  kick(*s.sys, 0.005);
+  MeanVelocity mv(c.physics, c.hpm.grid);
+  mv.update(s.p);
+  std::vector<double> u(s.tr.size()), v(s.tr.size());
+  mv.evaluate(s.tr.p.x, s.tr.p.y, u, v);
+  for (std::size_t k = 0; k < s.tr.size(); ++k) {
+    ASSERT_EQ(s.tr.p.u[k], u[k]) << k;
+    ASSERT_EQ(s.tr.p.v[k], v[k]) << k;
+  }
+  const Particles before = s.tr.p;
+  drift_rotate(*s.sys, 0.01);
+  for (std::size_t k = 0; k < s.tr.size(); ++k) {
+    ASSERT_EQ(s.tr.p.x[k], before.x[k] + 0.01 * before.u[k]) << k;
+    ASSERT_EQ(s.tr.p.u[k], before.u[k]) << k;
+  }
+  // And the loop is not material for the conserved field: a circulation defect that no M
+  // removes (measured over one revolution: -1.28e-2 at dt = 0.01, -7.67e-3 at 0.005, against
+  // Strang's 7e-13). Bound: 1e-4, a factor 70 below the smaller.
+  const IntegratorInfo& strang = find_integrator("strang");
+  const double circ_bad1 = circulation_defect(strang, 0.01, 2.0, c.controls), circ_bad2 = circulation_defect(strang, 0.005, 2.0, c.controls);
+  std::printf("circulation defect e_inf of the control: %.3e, %.3e at dt = 0.01, 0.005\n", circ_bad1, circ_bad2);
+  EXPECT_GT(std::abs(circ_bad1), 1e-4);
+  EXPECT_GT(std::abs(circ_bad2), 1e-4);
 }
