@@ -246,3 +246,33 @@ TEST(Hpm, MeanVelocityOfAUniformFlowIsThatFlow) {
   for (std::size_t k = 0; k < x.size(); ++k) err = std::max(err, std::abs(u[k] - ph.wrap_y(y[k])));
   EXPECT_GT(err, 1e-6);
 }
+
+// The kernel-scale control's force is the gradient of its own interpolant hbar^s (depth()):
+// central differences of depth() match gradient() at points all over the cells (so circulation
+// is kept and only the energy check can see the control), and both are continuous across cell
+// edges. eps = 1e-5: truncation ~eps^2 |hbar'''|, round-off ~1e-16 / eps relative.
+TEST(Hpm, KernelScaleControlForceIsTheGradientOfItsInterpolant) {
+  Physics ph;
+  Controls ctl;
+  ctl.force_kernel_scale = 1.05;
+  HpmModel model(ph, HpmOptions{16, 2.0}, ctl);
+  Particles p = jittered(ph, 32, 3);
+  for (std::size_t k = 0; k < p.size(); ++k) p.m[k] *= 1.0 + 0.3 * std::exp(-(p.x[k] * p.x[k] + p.y[k] * p.y[k]));
+  model.update(p);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-1.5 * kPi, 1.5 * kPi);
+  const double eps = 1e-5;
+  double worst = 0, scale = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double x = u(rng), y = u(rng);
+    double g[2], h[4];
+    const double xs[4] = {x + eps, x - eps, x, x}, ys[4] = {y, y, y + eps, y - eps};
+    model.gradient(std::span(&x, 1), std::span(&y, 1), std::span(&g[0], 1), std::span(&g[1], 1));
+    model.depth(xs, ys, h);
+    const double fx = (h[0] - h[1]) / (2 * eps), fy = (h[2] - h[3]) / (2 * eps);
+    worst = std::max({worst, std::abs(fx - g[0]), std::abs(fy - g[1])});
+    scale = std::max({scale, std::abs(g[0]), std::abs(g[1])});
+  }
+  std::printf("max |FD - gradient| %.3e, max |gradient| %.3e\n", worst, scale);
+  EXPECT_LT(worst, 1e-7 * scale);  // measured 9e-9 relative
+}

@@ -156,37 +156,47 @@ void HpmModel::depth(std::span<const double> x, std::span<const double> y,
 
 // The kernel-scale control: with w = s dx and r = (x - x_i) / w,
 //   hbar^s(x) = s^-2 sum_ij g_ij B(r_i) B(r_j),  grad hbar^s(x) = s^-2 w^-1 sum_ij g_ij (B'(r_i) B(r_j), B(r_i) B'(r_j)),
-// over the nodes with |r| < 2 (indices folded). The factor s^-2 makes the weights sum to one up
+// over the nodes with |r| < 2 (indices folded): plain loops, the reference form (a control
+// needs no fast path). The factor s^-2 makes the weights sum to one up
 // to the aliasing ripple of B on a lattice of spacing 1/s (|B_hat(2 pi s)| = sinc^4(pi s), 5e-6
 // of the mean at s = 1.05). Each point is computed by one thread.
 void HpmModel::scaled_gather(std::span<const double> x, std::span<const double> y, double* h, double* gx,
                              double* gy) const {
-  const double s = kernel_scale_, w = s * dx_, norm = 1.0 / (s * s);
-  const int reach = static_cast<int>(std::ceil(2 * s));
+  const double s = kernel_scale_, inv_s = 1.0 / s, inv_w = 1.0 / (s * dx_), norm = 1.0 / (s * s);
+  constexpr int kMax = 10;  // nodes a direction: |sx - i| < 2 s <= 4 for s <= 2
   const auto n = static_cast<std::ptrdiff_t>(x.size());
 #pragma omp parallel for schedule(static) if (n >= 4096)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
-    const double px = phys_.wrap_x(x[k]), py = phys_.wrap_y(y[k]);
-    const double sx = (px - phys_.x0) / dx_, sy = (py - phys_.y0) / dx_;
-    const int ix = static_cast<int>(std::floor(sx)), iy = static_cast<int>(std::floor(sy));
-    double bx[16], dbx[16], by[16], dby[16];  // reach <= 4: at most 2 * 4 + 2 nodes a direction
-    const int m = 2 * reach + 2;
-    for (int a = 0; a < m; ++a) {
-      const double rx = (sx - (ix - reach + a)) * dx_ / w, ry = (sy - (iy - reach + a)) * dx_ / w;
-      bx[a] = CubicBSpline::value(rx);
-      dbx[a] = CubicBSpline::derivative(rx) / w;
-      by[a] = CubicBSpline::value(ry);
-      dby[a] = CubicBSpline::derivative(ry) / w;
+    const double sx = (phys_.wrap_x(x[k]) - phys_.x0) / dx_, sy = (phys_.wrap_y(y[k]) - phys_.y0) / dx_;
+    // The nodes i with |sx - i| < 2 s: i0 = floor(sx - 2 s) + 1 ... floor(sx + 2 s).
+    const int ix0 = static_cast<int>(std::floor(sx - 2 * s)) + 1, iy0 = static_cast<int>(std::floor(sy - 2 * s)) + 1;
+    const int mx = std::min(kMax, static_cast<int>(std::floor(sx + 2 * s)) - ix0 + 1);
+    const int my = std::min(kMax, static_cast<int>(std::floor(sy + 2 * s)) - iy0 + 1);
+    double bx[kMax], dbx[kMax], by[kMax], dby[kMax];
+    std::size_t row[kMax], col[kMax];
+    for (int a = 0; a < mx; ++a) {
+      const double r = (sx - (ix0 + a)) * inv_s;
+      bx[a] = CubicBSpline::value(r);
+      dbx[a] = CubicBSpline::derivative(r) * inv_w;
+      row[a] = static_cast<std::size_t>(((ix0 + a) % n_ + n_) % n_) * n_;
+    }
+    for (int b = 0; b < my; ++b) {
+      const double r = (sy - (iy0 + b)) * inv_s;
+      by[b] = CubicBSpline::value(r);
+      dby[b] = CubicBSpline::derivative(r) * inv_w;
+      col[b] = static_cast<std::size_t>(((iy0 + b) % n_ + n_) % n_);
     }
     double sh = 0, sgx = 0, sgy = 0;
-    for (int a = 0; a < m; ++a) {
-      const std::size_t row = static_cast<std::size_t>(((ix - reach + a) % n_ + n_) % n_) * n_;
-      for (int b = 0; b < m; ++b) {
-        const double gv = g_[row + static_cast<std::size_t>(((iy - reach + b) % n_ + n_) % n_)];
-        sh += gv * bx[a] * by[b];
-        sgx += gv * dbx[a] * by[b];
-        sgy += gv * bx[a] * dby[b];
+    for (int a = 0; a < mx; ++a) {
+      double rh = 0, rdy = 0;  // the row's sums of g B(r_j) and g B'(r_j)
+      for (int b = 0; b < my; ++b) {
+        const double gv = g_[row[a] + col[b]];
+        rh += gv * by[b];
+        rdy += gv * dby[b];
       }
+      sh += bx[a] * rh;
+      sgx += dbx[a] * rh;
+      sgy += bx[a] * rdy;
     }
     if (h) h[k] = norm * sh;
     if (gx) gx[k] = norm * sgx;

@@ -58,9 +58,13 @@ entry(k) = sprintf("%s: %s%s", base_of(name[k]), isnan(ord[k]) ? "not asymptotic
 fitline(k, x) = isnan(ord[k]) ? 1/0 : exp(lcon[k]) * (1.0 / x) ** ord[k]
 # Point types by colour slot (filled, and its open twin for dropped points); the first
 # variant (the correct scheme) drawn large, so a control that coincides with it stays visible.
-array pt_filled[8] = [7, 5, 9, 13, 11, 15, 7, 5]
-array pt_open[8] = [6, 4, 8, 12, 10, 14, 6, 4]
+# More variants than the eight colours of common.gp: slot s takes colour (s - 1) mod 8 + 1 and
+# the s-th point type, so slots that share a colour differ in their symbols.
+array pt_filled[12] = [7, 5, 9, 13, 11, 15, 7, 5, 13, 9, 15, 11]
+array pt_open[12] = [6, 4, 8, 12, 10, 14, 6, 4, 12, 8, 14, 10]
 psize(k) = col[k] == 1 ? 2.2 : 1.2
+lc_of(k) = colour[(col[k] - 1) % 8 + 1]
+pt_of(k, filled) = filled ? pt_filled[(col[k] - 1) % 12 + 1] : pt_open[(col[k] - 1) % 12 + 1]
 
 stats dat using 1 nooutput
 Mlo = STATS_min; Mhi = STATS_max
@@ -71,7 +75,7 @@ fig = "controls_circulation"
 canvas_w = 1300; canvas_h = 680; @SIZE
 set output dir."/".fig.".png"
 caption_width = 190
-caption = sprintf("Negative controls (METHOD 7) beside the correct scheme: relative circulation error |e_M| against loop resolution M at T = %s, left in the case's own placement, right translated by half a period (the loop then crosses the periodic boundary). Solid lines: least-squares fits; dotted: the points joined%s. The gate passes an asymptotic order whose 95 percent confidence interval lies in [1.8, 2.2]; the correct scheme must pass, each control fail in at least one placement. %s", fmt_rev(T), (any_dropped > 0 ? "; open symbols: points the fit dropped" : ""), summary)
+caption = sprintf("Negative controls (docs/method.md sections 3 and 7) beside the correct schemes: relative circulation error |e_M| against loop resolution M at T = %s, left in the case's own placement, right translated by half a period (the loop then crosses the periodic boundary). Solid lines: least-squares fits; dotted: the points joined%s. The gate passes an asymptotic order whose 95 percent confidence interval lies in [1.8, 2.2]; the correct scheme must pass, each control fail in at least one placement. %s", fmt_rev(T), (any_dropped > 0 ? "; open symbols: points the fit dropped" : ""), summary)
 @WRAP
 cap_h = (n_lines * caption_px + caption_bottom_px + 10) / canvas_h
 @CAPTION
@@ -79,11 +83,11 @@ set multiplot layout 1, 2 title sprintf("Circulation error of the correct scheme
     margins 0.07, 0.99, cap_h + 0.09, 0.90 spacing 0.07, 0.0
 set logscale xy
 set xrange [Mlo / 1.35 : Mhi * 1.35]
-set yrange [elo / 10 : ehi * 1e3]
+set yrange [elo / 10 : ehi * 1e6]  # room for the key: a row per variant
 set format y "10^{%L}"
 eval "set xtics ".level_tics(dat)
 set xlabel "loop resolution M (tracers on the loop)"
-set key top left Left reverse font ",9" samplen 2 maxrows 8 width -5
+set key top left Left reverse font ",9" samplen 2 maxrows 14 width -5
 do for [side = 0:1] {
   k0 = side == 0 ? 1 : nl + 1
   k1 = side == 0 ? nl : nl + nr
@@ -92,10 +96,10 @@ do for [side = 0:1] {
   if (side == 1) { unset label 99 }
   if (k1 >= k0) {
     plot \
-      for [k = k0:k1] dat index blk[k] using 1:4 with lines dt 3 lw 1.0 lc rgb colour[col[k]] notitle, \
-      for [k = k0:k1] dat index blk[k] using 1:($5 == 1 ? $4 : 1/0) with points pt pt_filled[col[k]] ps psize(k) lc rgb colour[col[k]] title entry(k) noenhanced, \
-      for [k = k0:k1] dat index blk[k] using 1:($5 == 0 ? $4 : 1/0) with points pt pt_open[col[k]] ps psize(k) lw 1.4 lc rgb colour[col[k]] notitle, \
-      for [k = k0:k1] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.6 lc rgb colour[col[k]] notitle, \
+      for [k = k0:k1] dat index blk[k] using 1:4 with lines dt 3 lw 1.0 lc rgb lc_of(k) notitle, \
+      for [k = k0:k1] dat index blk[k] using 1:($5 == 1 ? $4 : 1/0) with points pt pt_of(k, 1) ps psize(k) lc rgb lc_of(k) title entry(k) noenhanced, \
+      for [k = k0:k1] dat index blk[k] using 1:($5 == 0 ? $4 : 1/0) with points pt pt_of(k, 0) ps psize(k) lw 1.4 lc rgb lc_of(k) notitle, \
+      for [k = k0:k1] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.6 lc rgb lc_of(k) notitle, \
       NaN with points pt 6 ps 1.5 lw 1.4 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit" : "")
   } else {
     plot NaN title "no series"
