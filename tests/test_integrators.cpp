@@ -495,3 +495,35 @@ TEST(Integrators, MeanVelocityControlMovesTracersWithUbar) {
   EXPECT_GT(std::abs(circ_bad1), 1e-4);
   EXPECT_GT(std::abs(circ_bad2), 1e-4);
 }
+
+// Every scheme's state converges at its order in dt: with X_h the particles' and tracers'
+// positions and velocities after one revolution at step h, the self-convergence ratio
+// |X_h - X_{h/2}| / |X_{h/2} - X_{h/4}| is 2^order in the asymptotic range. Measured (h = 0.02,
+// 0.04 for the fourth-order schemes): see the printout; tolerance +-15% of 2^order, the
+// relative size of the next term of the error expansion at these steps.
+TEST(Integrators, StateConvergesAtTheClaimedOrder) {
+  auto state_after = [](const IntegratorInfo& it, double dt) {
+    Sim s(small_two_vortex(32, 16));
+    s.steps(it, dt, std::lround(2.0 / dt));
+    std::vector<double> z;
+    for (const Particles* q : {&s.p, &s.tr.p})
+      for (std::size_t k = 0; k < q->size(); ++k) z.insert(z.end(), {q->x[k], q->y[k], q->u[k], q->v[k]});
+    return std::pair{z, s.cfg.physics};
+  };
+  for (const auto& it : integrator_registry()) {
+    const double h = it.order == 4 ? 0.04 : 0.02;
+    const auto [z1, ph] = state_after(it, h);
+    const auto z2 = state_after(it, h / 2).first, z4 = state_after(it, h / 4).first;
+    double d12 = 0, d24 = 0;
+    for (std::size_t i = 0; i < z1.size(); ++i) {
+      const bool position = i % 4 < 2;  // massive particles are wrapped: minimum image
+      auto diff = [&](double a, double b) { return position ? ph.min_image(a - b) : a - b; };
+      d12 = std::max(d12, std::abs(diff(z1[i], z2[i])));
+      d24 = std::max(d24, std::abs(diff(z2[i], z4[i])));
+    }
+    const double ratio = d12 / d24, expect = std::pow(2.0, it.order);
+    std::printf("%-26s self-convergence ratio %.3f (differences %.3e, %.3e)\n", std::string(it.name).c_str(), ratio,
+                d12, d24);
+    EXPECT_NEAR(ratio, expect, 0.15 * expect) << it.name;
+  }
+}
