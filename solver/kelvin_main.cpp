@@ -235,6 +235,7 @@ int real_main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  kelvin::apply_wait_policy(argv);  // first: may re-execute the process (solver/threads.hpp)
   kelvin::install_interrupt_handlers();
   try {
     return real_main(argc, argv);

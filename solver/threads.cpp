@@ -1,6 +1,8 @@
 // Thread count of the solver loops; see threads.hpp.
 #include "solver/threads.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -29,6 +31,20 @@ int from_environment() {
   return static_cast<int>(n);
 }
 }  // namespace
+
+void apply_wait_policy(char** argv) {
+#ifdef _OPENMP
+  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT") || std::getenv("KELVIN_WAIT_POLICY_EXEC"))
+    return;  // the user's choice, or this image is the re-executed one
+  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0 || setenv("KELVIN_WAIT_POLICY_EXEC", "1", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  // Only reached when the exec failed: carry on with libgomp's default, as if never asked.
+  unsetenv("OMP_WAIT_POLICY");
+  unsetenv("KELVIN_WAIT_POLICY_EXEC");
+#else
+  (void)argv;
+#endif
+}
 
 int set_solver_threads(int requested) {
   if (requested < 0 || requested > kMaxThreads)

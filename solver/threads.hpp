@@ -7,6 +7,29 @@
 // per-thread grids, so two thread counts agree to round-off, not bitwise (README: Determinism).
 namespace kelvin {
 
+// How idle OpenMP threads wait (call first thing in main(), before anything else runs).
+//
+// libgomp's default, with OMP_WAIT_POLICY unset, lets a thread that reaches a barrier or the end
+// of a parallel region spin for about 300000 iterations (a few milliseconds) before it sleeps. On
+// a machine whose cores are shared with other processes that is the wrong trade: when a peer
+// thread is descheduled, the spinning thread burns the time slice the peer needs, and a
+// 2-thread step becomes many times slower than a 1-thread step (measured: SPH 64^2, 300 steps,
+// one core held by another process: 0.75-14.7 s on 2 threads against 0.34-0.55 s on 1). kelvin
+// therefore runs with OMP_WAIT_POLICY=passive (spin count 0: a waiting thread sleeps in the
+// kernel at once and is woken by its peer), unless the user chose a policy: when either
+// OMP_WAIT_POLICY or GOMP_SPINCOUNT is present in the environment it is left alone.
+//
+// libgomp reads its environment once, in a constructor of libgomp.so that runs before main(),
+// so a setenv() in main() would change nothing. When the policy has to be set,
+// apply_wait_policy sets OMP_WAIT_POLICY=passive and the marker KELVIN_WAIT_POLICY_EXEC=1 and
+// replaces the process by a fresh image of the same executable (execv of /proc/self/exe with
+// the same argv): same process id, same arguments, same standard streams, so the caller sees
+// the exit code of the run itself. The marker stops a second re-exec (a process that finds it
+// never re-executes), and setting it by hand without OMP_WAIT_POLICY keeps libgomp's default
+// policy (the thread-policy benchmark does this to compare the two). When the re-exec fails
+// (no /proc), the process continues with libgomp's default. Without OpenMP this does nothing.
+void apply_wait_policy(char** argv);
+
 // Largest thread count accepted by set_solver_threads (and --threads).
 inline constexpr int kMaxThreads = 256;
 

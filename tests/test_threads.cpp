@@ -17,6 +17,7 @@
 #include "solver/hpm/hpm_model.hpp"
 #include "solver/spline_grid.hpp"
 #include "solver/threads.hpp"
+#include "cli_support.hpp"
 #include "test_support.hpp"
 
 namespace kelvin {
@@ -164,6 +165,75 @@ TEST(Threads, ThreadCountIsValidated) {
   EXPECT_EQ(solver_threads(), 1);
   if (saved) setenv("OMP_NUM_THREADS", keep.c_str(), 1);
   set_solver_threads(1);
+}
+
+// The wait policy (threads.hpp, apply_wait_policy), seen from inside the real binary: libgomp
+// prints the values it took from the environment (OMP_DISPLAY_ENV=verbose, from its
+// constructor, before main()), once per process image. `env -u` clears the variables the suite's
+// own environment might carry.
+class WaitPolicy : public testing::KelvinCliTest {
+ protected:
+  testing::Result run(const std::string& env, const std::string& args, bool display = true) {
+    return kelvin_raw("env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT -u KELVIN_WAIT_POLICY_EXEC " +
+                      std::string(display ? "OMP_DISPLAY_ENV=verbose " : "") + env + " " +
+                      testing::shell_quote(KELVIN_EXE) + " " + args);
+  }
+  // The spin counts libgomp reported, one per process image that started.
+  static std::vector<std::string> spin_counts(const std::string& err) {
+    std::vector<std::string> out;
+    const std::string key = "GOMP_SPINCOUNT = '";
+    for (std::size_t at = err.find(key); at != std::string::npos; at = err.find(key, at + 1)) {
+      const std::size_t b = at + key.size();
+      out.push_back(err.substr(b, err.find('\'', b) - b));
+    }
+    return out;
+  }
+};
+
+TEST_F(WaitPolicy, PassiveWhenTheUserSetNothing) {
+  if (!kHaveOpenMp) GTEST_SKIP() << "built without OpenMP";
+  const auto r = run("", "keys");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto spins = spin_counts(r.err);
+  // The first image had libgomp's default (300000 spins in GCC 12); the re-executed one runs
+  // passive, spin count 0, and is the one that does the work.
+  ASSERT_EQ(spins.size(), 2u) << r.err;
+  EXPECT_NE(spins[0], "0");
+  EXPECT_EQ(spins[1], "0");
+  EXPECT_NE(r.out.find("# Case-file keys"), std::string::npos) << "the re-executed kelvin did not do its work";
+}
+
+TEST_F(WaitPolicy, TheUsersSettingWins) {
+  if (!kHaveOpenMp) GTEST_SKIP() << "built without OpenMP";
+  const auto active = run("OMP_WAIT_POLICY=active", "keys");
+  EXPECT_EQ(active.exit_code, 0) << active.err;
+  EXPECT_NE(active.err.find("OMP_WAIT_POLICY = 'ACTIVE'"), std::string::npos) << active.err;
+  EXPECT_EQ(spin_counts(active.err).size(), 1u) << "re-executed although the user set OMP_WAIT_POLICY";
+  const auto spin = run("GOMP_SPINCOUNT=4321", "keys");
+  EXPECT_EQ(spin.exit_code, 0) << spin.err;
+  EXPECT_EQ(spin_counts(spin.err), std::vector<std::string>{"4321"}) << spin.err;
+  // The marker alone: no re-exec, libgomp's default stays (what bench_threads compares with).
+  const auto marker = run("KELVIN_WAIT_POLICY_EXEC=1", "keys");
+  EXPECT_EQ(spin_counts(marker.err).size(), 1u) << marker.err;
+  EXPECT_NE(spin_counts(marker.err), std::vector<std::string>{"0"}) << marker.err;
+}
+
+// The re-exec keeps the arguments (spaces, quotes, order) and the exit code: each command line
+// gives the same output and exit code with the re-exec as without it (OMP_WAIT_POLICY set).
+TEST_F(WaitPolicy, ArgumentsAndExitCodesSurviveTheReexec) {
+  const std::string missing = testing::shell_quote((dir_ / "no such 'case'.toml").string()) + " --out " +
+                              testing::shell_quote((dir_ / "out dir").string());
+  for (const std::string& args : {"run " + missing, std::string("run"), std::string("--threads 0 keys"),
+                                  std::string("keys")}) {
+    const auto reexec = run("", args, false);
+    const auto direct = run("OMP_WAIT_POLICY=passive", args, false);
+    EXPECT_EQ(reexec.exit_code, direct.exit_code) << args << "\n" << reexec.err;
+    EXPECT_EQ(reexec.err, direct.err) << args;
+    EXPECT_EQ(reexec.out, direct.out) << args;
+  }
+  const auto r = run("", "run " + missing, false);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("no such 'case'.toml: cannot read"), std::string::npos) << r.err;
 }
 
 }  // namespace
