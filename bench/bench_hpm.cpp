@@ -1,6 +1,12 @@
-// Google Benchmark suite for HPM (METHOD 2; issue 5): the phases spread, smooth, gather, the
-// tracer kick, and whole Strang steps, at 16 particles per cell from N = 128^2 (grid 32) to
-// N = 1024^2 (grid 256), on the reference two-vortex state.
+// Google Benchmark suite for HPM (docs/method.md section 2; issue 5): the phases spread, smooth,
+// gather, interpolate, the rotation sweep, the tracer kick, and whole Strang steps, at 16
+// particles per cell from N = 128^2 (grid 32) to N = 1024^2 (grid 256), on the reference
+// two-vortex state; and, in the same run, what they are judged against (bench_summary.cpp):
+//   BM_Plain*     the plain scalar reference loops (plain_reference.hpp) and the plain Strang step
+//                 built from them, checked at start against the real step (check_plain_step);
+//   BM_RowLoop*   the plain 4-wide row loops (row_loop.hpp) compiled for the SIMD target the
+//                 kernels run on (bench_support.hpp: simd_target);
+//   BM_Triad      a STREAM-like triad a = b + s c over 3 x 32 MiB, the memory bandwidth bound.
 // Counters: ns_per_particle (wall time of one call / particles or points), particles_per_second.
 // Every benchmark takes the OpenMP thread count as its last argument and measures wall time
 // (UseRealTime): CPU time of the main thread would hide the other threads' work.
@@ -8,7 +14,11 @@
 // (make bench does this and writes reports/bench/).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #ifdef _OPENMP
@@ -21,6 +31,11 @@
 #include "solver/loops.hpp"
 #include "solver/config_io.hpp"
 #include "solver/run.hpp"
+#include "solver/spline_grid.hpp"
+#include "solver/threads.hpp"
+#include "bench/bench_support.hpp"
+#include "bench/plain_reference.hpp"
+#include "bench/row_loop.hpp"
 
 namespace {
 
@@ -197,6 +212,179 @@ void BM_CirculationStudyRun(benchmark::State& st) {
   }
 }
 
+
+void BM_HpmInterpolate(benchmark::State& st) {
+  Threads threads(st, 2);
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  s.model->update(s.p);
+  std::vector<double> h(s.p.size());
+  for (auto _ : st) {
+    s.model->depth(s.p.x, s.p.y, h);
+    benchmark::DoNotOptimize(h.data());
+  }
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
+// The rotation sub-step R(dt) alone (integrators.cpp's sweep: rotation, drift, fold).
+void BM_HpmRotate(benchmark::State& st) {
+  Threads threads(st, 2);
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  System sys(s.cfg.physics, *s.model, s.p, s.tr);
+  for (auto _ : st) {
+    drift_rotate(sys, 0.01);
+    benchmark::DoNotOptimize(s.p.x.data());
+  }
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
+// The plain scalar reference loops on the same states (args: side, grid; one thread).
+void BM_PlainSpread(benchmark::State& st) {
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  const bench::PlainGrid g(s.cfg.hpm.grid, s.cfg.physics);
+  std::vector<double> h(static_cast<std::size_t>(g.n) * g.n);
+  for (auto _ : st) {
+    bench::plain_spread(g, s.p.x, s.p.y, s.p.m, g.inv_dx * g.inv_dx, h);
+    benchmark::DoNotOptimize(h.data());
+  }
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
+void BM_PlainGather(benchmark::State& st) {
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  auto& m = dynamic_cast<HpmModel&>(*s.model);
+  m.update(s.p);
+  const bench::PlainGrid g(s.cfg.hpm.grid, s.cfg.physics);
+  std::vector<double> gx(s.p.size()), gy(s.p.size());
+  for (auto _ : st) {
+    bench::plain_gradient(g, m.smoothed_depth(), s.p.x, s.p.y, gx, gy);
+    benchmark::DoNotOptimize(gx.data());
+  }
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
+void BM_PlainInterpolate(benchmark::State& st) {
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  auto& m = dynamic_cast<HpmModel&>(*s.model);
+  m.update(s.p);
+  const bench::PlainGrid g(s.cfg.hpm.grid, s.cfg.physics);
+  std::vector<double> h(s.p.size());
+  for (auto _ : st) {
+    bench::plain_interpolate(g, m.smoothed_depth(), s.p.x, s.p.y, h);
+    benchmark::DoNotOptimize(h.data());
+  }
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
+void BM_PlainRotate(benchmark::State& st) {
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  for (auto _ : st) {
+    bench::plain_rotate(s.p, nullptr, nullptr, 0.0, 0.01, s.cfg.physics.f0, s.cfg.physics);
+    benchmark::DoNotOptimize(s.p.x.data());
+  }
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
+void BM_PlainStrangStep(benchmark::State& st) {
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  bench::PlainStrang plain(s.cfg.physics, s.cfg.hpm);
+  plain.step(s.p, 0.01);
+  for (auto _ : st) plain.step(s.p, 0.01);
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
+// The 4-wide row loops compiled for the kernels' SIMD target (args: side, grid; one thread).
+const bench::RowLoops* row_loops_or_skip(benchmark::State& st) {
+  const bench::RowLoops* r = bench::row_loops(bench::simd_target());
+  if (!r) st.SkipWithError("no row loops for this SIMD target on this CPU");
+  else st.SetLabel(std::string("row loop target ") + r->target);
+  return r;
+}
+
+void BM_RowLoopSpread(benchmark::State& st) {
+  const bench::RowLoops* r = row_loops_or_skip(st);
+  if (!r) return;
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  const Physics& ph = s.cfg.physics;
+  const int n = s.cfg.hpm.grid, np = n + 3;
+  const bench::RowGrid g{n, np, n / ph.L, ph.x0, ph.y0};
+  std::vector<double> acc(static_cast<std::size_t>(np) * np), h(static_cast<std::size_t>(n) * n);
+  const double scale = g.inv_dx * g.inv_dx;
+  for (auto _ : st) {
+    r->spread(g, s.p.size(), s.p.x.data(), s.p.y.data(), s.p.m.data(), scale, acc.data());
+    // The halo folded onto the n^2 grid, as SplineGrid::spread does: padded P = i + 1.
+    std::fill(h.begin(), h.end(), 0.0);
+    for (int P = 0; P < np; ++P)
+      for (int Q = 0; Q < np; ++Q)
+        h[static_cast<std::size_t>((P - 1 + n) % n) * n + (Q - 1 + n) % n] += acc[static_cast<std::size_t>(P) * np + Q];
+    benchmark::DoNotOptimize(h.data());
+  }
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
+void BM_RowLoopGather(benchmark::State& st) {
+  const bench::RowLoops* r = row_loops_or_skip(st);
+  if (!r) return;
+  State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  auto& m = dynamic_cast<HpmModel&>(*s.model);
+  m.update(s.p);
+  const Physics& ph = s.cfg.physics;
+  const int n = s.cfg.hpm.grid;
+  const SplineGrid grid(n, ph.L, ph.x0, ph.y0);
+  std::vector<double> gp(grid.padded_size());
+  grid.fill_padded(m.smoothed_depth(), gp);
+  const bench::RowGrid g{n, n + 3, n / ph.L, ph.x0, ph.y0};
+  std::vector<double> gx(s.p.size()), gy(s.p.size());
+  for (auto _ : st) {
+    r->gradient(g, s.p.size(), gp.data(), s.p.x.data(), s.p.y.data(), gx.data(), gy.data());
+    benchmark::DoNotOptimize(gx.data());
+  }
+  set_counters(st, static_cast<double>(s.p.size()));
+}
+
+// STREAM's triad a = b + s c over three arrays of 2^22 doubles (32 MiB each, far beyond the
+// caches), on the given number of threads. Bytes counted as STREAM does: 24 per element (two
+// reads, one write; the write-allocate read is not counted). Counter bytes_per_second.
+void BM_Triad(benchmark::State& st) {
+  Threads threads(st, 0);
+  constexpr std::size_t n = std::size_t{1} << 22;
+  std::vector<double> a(n), b(n, 1.0), c(n, 2.0);
+  const auto count = static_cast<std::ptrdiff_t>(n);
+  double* pa = a.data();
+  const double *pb = b.data(), *pc = c.data();
+  for (auto _ : st) {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < count; ++i) pa[i] = pb[i] + 3.0 * pc[i];
+    benchmark::DoNotOptimize(pa);
+    benchmark::ClobberMemory();
+  }
+  st.counters["bytes"] = 24.0 * n;
+  st.counters["bytes_per_second"] = benchmark::Counter(24.0 * n, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The plain step must compute the real step's map: both run 5 steps of dt = 0.01 from the
+// reference state at N = 128^2, grid 32 (the real one without sorting, which only reorders).
+// They differ by round-off only: the fast kernels sum the 16 stencil terms in another order
+// and fuse multiply-adds, about 1e-16 relative per field value; positions are O(1) and the
+// smooth flow amplifies perturbations by O(1) over 5 steps, so 1e-12 leaves a margin of about
+// 1e3 over round-off while a wrong weight, sign, or kick (1e-4 or more) fails by far.
+// Returns the largest difference of x, y, u, v; the bench stops when it exceeds the tolerance.
+constexpr double kPlainStepTolerance = 1e-12;
+double check_plain_step() {
+  State real(128, 32), plain(128, 32);
+  System sys(real.cfg.physics, *real.model, real.p, real.tr);
+  const auto& it = find_integrator("strang");
+  bench::PlainStrang ps(plain.cfg.physics, plain.cfg.hpm);
+  for (long i = 1; i <= 5; ++i) {
+    sys.before_step(i);
+    it.step(sys, 0.01);
+    ps.step(plain.p, 0.01);
+  }
+  double worst = 0;
+  for (std::size_t k = 0; k < real.p.size(); ++k)
+    worst = std::max({worst, std::abs(real.p.x[k] - plain.p.x[k]), std::abs(real.p.y[k] - plain.p.y[k]),
+                      std::abs(real.p.u[k] - plain.p.u[k]), std::abs(real.p.v[k] - plain.p.v[k])});
+  return worst;
+}
 }  // namespace
 
 // Args: particles per side, grid[, tracers], threads.
@@ -205,10 +393,26 @@ void sizes(benchmark::internal::Benchmark* b) {
     for (auto [n, g] : {std::pair{128, 32}, {256, 64}, {512, 128}, {1024, 256}}) b->Args({n, g, t});
   b->Unit(benchmark::kMicrosecond)->UseRealTime();
 }
-BENCHMARK(BM_HpmSpread)->Apply(sizes);
+// The ends of that range only, for the phases (the targets compare 128^2 with 1024^2).
+void ends(benchmark::internal::Benchmark* b) {
+  for (int t : {1, 2})
+    for (auto [n, g] : {std::pair{128, 32}, {1024, 256}}) b->Args({n, g, t});
+  b->Unit(benchmark::kMicrosecond)->UseRealTime();
+}
+BENCHMARK(BM_HpmSpread)->Apply(ends);
 BENCHMARK(BM_HpmSpreadAfterSteps)->Args({128, 32, 0, 0, 1})->Args({128, 32, 3000, 0, 1})->Args({128, 32, 3000, 50, 1})->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_HpmSmooth)->Apply(sizes);
-BENCHMARK(BM_HpmGather)->Apply(sizes);
+BENCHMARK(BM_HpmSmooth)->Apply(ends);
+BENCHMARK(BM_HpmGather)->Apply(ends);
+BENCHMARK(BM_HpmInterpolate)->Apply(ends);
+BENCHMARK(BM_HpmRotate)->Apply(ends);
+BENCHMARK(BM_PlainSpread)->Args({128, 32})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_PlainGather)->Args({128, 32})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_PlainInterpolate)->Args({128, 32})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_PlainRotate)->Args({128, 32})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_PlainStrangStep)->Args({128, 32})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_RowLoopSpread)->Args({128, 32})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_RowLoopGather)->Args({128, 32})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_Triad)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_HpmStrangStep)->Apply(sizes);
 // 16384 tracers, as many as particles: their cost (about 0.15 ms a step) stands well above the
 // run-to-run noise of a step (a few percent of 0.35 ms), which 3200 tracers would not.
@@ -216,4 +420,17 @@ BENCHMARK(BM_HpmStrangStepWithTracers)->Args({128, 32, 16384, 1})->Args({128, 32
 BENCHMARK(BM_TracerGather)->Args({128, 32, 3200, 1})->Args({128, 32, 3200, 2})->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_CirculationStudyRun)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  kelvin::apply_wait_policy(argv);  // first: may re-execute the process (solver/threads.hpp)
+  const double diff = check_plain_step();
+  char b[160];
+  std::snprintf(b, sizeof b, "max |x, y, u, v - plain| after 5 steps at 128^2 = %.2e (tolerance %.0e)", diff,
+                kPlainStepTolerance);
+  std::fprintf(stderr, "bench_hpm: plain Strang step against the real one: %s\n", b);
+  if (!(diff <= kPlainStepTolerance)) {
+    std::fprintf(stderr, "bench_hpm: the plain reference step does not compute the real step's map\n");
+    return 1;
+  }
+  benchmark::AddCustomContext("plain_step_check", b);
+  return kelvin::bench::benchmark_main(argc, argv);
+}

@@ -30,6 +30,7 @@
 #include "solver/physics.hpp"
 #include "solver/sph/kernels.hpp"
 #include "solver/sph/sph_model.hpp"
+#include "bench/bench_support.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -203,4 +204,4 @@ KELVIN_SPH_BENCH(BM_SphStep);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) { return kelvin::bench::benchmark_main(argc, argv); }

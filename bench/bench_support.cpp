@@ -1,0 +1,85 @@
+// See bench_support.hpp.
+#include "bench/bench_support.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "solver/threads.hpp"
+#ifdef KELVIN_BENCH_HAVE_DISPATCH
+#include "solver/simd/dispatch.hpp"
+#endif
+
+namespace kelvin::bench {
+
+const char* simd_target() {
+#ifdef KELVIN_BENCH_HAVE_DISPATCH
+  return simd::target_name();
+#elif defined(__AVX512F__)
+  return "avx512";
+#elif defined(__AVX2__)
+  return "avx2";
+#else
+  return "sse2";
+#endif
+}
+
+bool kernels_dispatched() {
+#ifdef KELVIN_BENCH_HAVE_DISPATCH
+  return true;
+#else
+  return false;
+#endif
+}
+
+namespace {
+std::string cpuinfo_field(const std::string& key) {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(key, 0) == 0) {
+      const auto colon = line.find(':');
+      return colon == std::string::npos ? "" : line.substr(colon + 2);
+    }
+  return "";
+}
+}  // namespace
+
+const char* cpu_simd_flags() {
+  static const std::string flags = [] {
+    std::istringstream in(cpuinfo_field("flags"));
+    std::set<std::string> keep;
+    for (std::string f; in >> f;)
+      if (f == "sse2" || f == "sse4_2" || f == "avx" || f == "avx2" || f == "fma" || f.rfind("avx512", 0) == 0)
+        keep.insert(f);
+    std::string out;
+    for (const auto& f : keep) out += (out.empty() ? "" : " ") + f;
+    return out.empty() ? std::string("unknown") : out;
+  }();
+  return flags.c_str();
+}
+
+int benchmark_main(int argc, char** argv) {
+  apply_wait_policy(argv);
+  const char* wp = std::getenv("OMP_WAIT_POLICY");
+  const char* sc = std::getenv("GOMP_SPINCOUNT");
+  const char* forced = std::getenv("KELVIN_SIMD");
+  benchmark::AddCustomContext("simd_target", simd_target());
+  benchmark::AddCustomContext("kernels_dispatched", kernels_dispatched() ? "yes" : "no (whole-build -march)");
+  benchmark::AddCustomContext("kelvin_simd_env", forced ? forced : "");
+  benchmark::AddCustomContext("cpu_simd_flags", cpu_simd_flags());
+  benchmark::AddCustomContext("cpu_model", cpuinfo_field("model name"));
+  benchmark::AddCustomContext("omp_wait_policy", wp ? wp : "(unset: libgomp default)");
+  benchmark::AddCustomContext("gomp_spincount", sc ? sc : "");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
+
+}  // namespace kelvin::bench

@@ -1,0 +1,227 @@
+// The wait policy of solver/threads.hpp on a shared machine (issue 5): a 2-thread step with one
+// core held by another process against a 1-thread step, under kelvin's policy (passive) and
+// under libgomp's default (spin about 300000 iterations at every barrier before sleeping).
+//
+// BM_BusyCore/<workload>/<policy>/<threads>/<busy>: workload 0 = HPM N = 128^2 grid 32, 400
+// Strang steps; 1 = SPH N = 64^2 (Wendland C2), 300 Strang steps (the size of the case that
+// showed the slowdown). policy 0 = passive (OMP_WAIT_POLICY=passive), 1 = libgomp's default
+// (OMP_WAIT_POLICY and GOMP_SPINCOUNT unset, KELVIN_WAIT_POLICY_EXEC=1 so that kelvin keeps
+// it). busy 1: a competing process spins on the last CPU of this process's affinity set
+// for the whole measurement. Every repetition runs the steps in a fresh child process (libgomp
+// reads its policy once, at start-up), `bench_threads --child WORKLOAD THREADS STEPS`, which
+// prints the wall time of its steps only (not its start-up); that is the benchmark's time.
+// Bounded: the competitor kills itself after 120 s (alarm) and when this process dies
+// (PR_SET_PDEATHSIG) and is killed by its owner's destructor, also on errors; a child that has
+// not answered after 120 s is killed and the benchmark fails.
+#include <benchmark/benchmark.h>
+#include <poll.h>
+#include <sched.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench/bench_support.hpp"
+#include "solver/initial.hpp"
+#include "solver/integrators.hpp"
+#include "solver/loops.hpp"
+#include "solver/run.hpp"
+#include "solver/threads.hpp"
+
+extern char** environ;
+
+namespace {
+
+using namespace kelvin;
+
+constexpr int kBoundSeconds = 120;
+const char* const kWorkloads[] = {"HPM 128^2 grid 32", "SPH 64^2 Wendland C2"};
+constexpr long kSteps[] = {400, 300};
+
+// The child: the steps of one workload on `threads` threads; prints their wall time [s].
+int child(int workload, int threads, long steps) {
+  alarm(kBoundSeconds);
+  RunConfig cfg;
+  if (workload == 0) {
+    cfg.n_side = 128;
+    cfg.hpm.grid = 32;
+  } else {
+    cfg.method = MethodKind::sph;
+    cfg.n_side = 64;
+  }
+  set_solver_threads(threads);
+  auto model = make_model(cfg);
+  Particles p = make_lattice(cfg);
+  Tracers tr = make_tracers(cfg.rings);
+  set_initial_velocities(cfg, *model, p, tr.p);
+  System sys(cfg.physics, *model, p, tr);
+  sys.sort_every = workload == 0 ? cfg.hpm.sort_every : 0;
+  const auto& it = find_integrator("strang");
+  sys.before_step(1);
+  it.step(sys, cfg.dt);  // first step outside the timing: the thread pool starts here
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long i = 2; i <= steps + 1; ++i) {
+    sys.before_step(i);
+    it.step(sys, cfg.dt);
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%.9f\n", s);
+  return 0;
+}
+
+// A process spinning on the last CPU of our affinity set until destroyed (or 120 s).
+class Competitor {
+ public:
+  Competitor() {
+    const pid_t parent = getpid();
+    pid_ = fork();
+    if (pid_ == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (getppid() != parent) _exit(0);
+      alarm(kBoundSeconds);
+      cpu_set_t set;
+      if (sched_getaffinity(0, sizeof set, &set) == 0) {
+        int last = -1;
+        for (int c = 0; c < CPU_SETSIZE; ++c)
+          if (CPU_ISSET(c, &set)) last = c;
+        if (last >= 0) {
+          CPU_ZERO(&set);
+          CPU_SET(last, &set);
+          sched_setaffinity(0, sizeof set, &set);
+        }
+      }
+      volatile unsigned long spin = 0;
+      for (;;) spin = spin + 1;
+    }
+  }
+  ~Competitor() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  bool started() const { return pid_ > 0; }
+  Competitor(const Competitor&) = delete;
+  Competitor& operator=(const Competitor&) = delete;
+
+ private:
+  pid_t pid_ = -1;
+};
+
+std::string self_exe() {
+  char b[4096];
+  const ssize_t n = readlink("/proc/self/exe", b, sizeof b - 1);
+  return n > 0 ? std::string(b, static_cast<std::size_t>(n)) : std::string();
+}
+
+// Runs the child with the policy's environment; its seconds, or a negative value on failure.
+double run_child(int workload, int policy, int threads, std::string& error) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) {
+    const std::string v = *e;
+    if (v.rfind("OMP_WAIT_POLICY=", 0) == 0 || v.rfind("GOMP_SPINCOUNT=", 0) == 0 ||
+        v.rfind("KELVIN_WAIT_POLICY_EXEC=", 0) == 0 || v.rfind("OMP_NUM_THREADS=", 0) == 0)
+      continue;
+    env.push_back(v);
+  }
+  env.push_back(policy == 0 ? "OMP_WAIT_POLICY=passive" : "KELVIN_WAIT_POLICY_EXEC=1");
+  std::vector<char*> envp;
+  for (auto& v : env) envp.push_back(v.data());
+  envp.push_back(nullptr);
+  const std::string exe = self_exe();
+  std::string a1 = "--child", a2 = std::to_string(workload), a3 = std::to_string(threads),
+              a4 = std::to_string(kSteps[workload]);
+  std::string a0 = exe;
+  char* argv[] = {a0.data(), a1.data(), a2.data(), a3.data(), a4.data(), nullptr};
+  int fd[2];
+  if (pipe(fd) != 0) return error = "pipe failed", -1;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, fd[1], 1);
+  posix_spawn_file_actions_addclose(&fa, fd[0]);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv, envp.data());
+  posix_spawn_file_actions_destroy(&fa);
+  close(fd[1]);
+  if (rc != 0) {
+    close(fd[0]);
+    return error = "posix_spawn failed", -1;
+  }
+  std::string out;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kBoundSeconds);
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      kill(pid, SIGKILL);
+      error = "child did not finish in time";
+      break;
+    }
+    pollfd p{fd[0], POLLIN, 0};
+    if (poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+    char b[256];
+    const ssize_t n = read(fd[0], b, sizeof b);
+    if (n <= 0) break;
+    out.append(b, static_cast<std::size_t>(n));
+  }
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!error.empty()) return -1;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return error = "child failed", -1;
+  return std::atof(out.c_str());
+}
+
+void BM_BusyCore(benchmark::State& st) {
+  const int workload = static_cast<int>(st.range(0)), policy = static_cast<int>(st.range(1));
+  const int threads = static_cast<int>(st.range(2));
+  const bool busy = st.range(3) != 0;
+  st.SetLabel(std::string(kWorkloads[workload]) + ", " + (policy == 0 ? "passive" : "libgomp default") + ", " +
+              std::to_string(threads) + (threads == 1 ? " thread" : " threads") + (busy ? ", one core busy" : ""));
+  for (auto _ : st) {
+    std::unique_ptr<Competitor> c;
+    if (busy) {
+      c = std::make_unique<Competitor>();
+      if (!c->started()) {
+        st.SkipWithError("could not start the competing process");
+        return;
+      }
+    }
+    std::string error;
+    const double s = run_child(workload, policy, threads, error);
+    if (s <= 0) {
+      st.SkipWithError(error.c_str());
+      return;
+    }
+    st.SetIterationTime(s);
+  }
+  st.counters["steps"] = static_cast<double>(kSteps[workload]);
+  st.counters["points"] = static_cast<double>(kSteps[workload]) * (workload == 0 ? 128 * 128 : 64 * 64);
+}
+
+void cases(benchmark::internal::Benchmark* b) {
+  for (int w : {0, 1})
+    for (int pol : {0, 1})
+      for (int busy : {1, 0})
+        for (int t : {1, 2}) b->Args({w, pol, t, busy});
+  b->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+}
+BENCHMARK(BM_BusyCore)->Apply(cases);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 5 && std::strcmp(argv[1], "--child") == 0) {
+    kelvin::apply_wait_policy(argv);
+    return child(std::atoi(argv[2]), std::atoi(argv[3]), std::atol(argv[4]));
+  }
+  return kelvin::bench::benchmark_main(argc, argv);
+}
