@@ -79,20 +79,30 @@ study-%: build
 	  WORK=$(BUILD)/study-cases/$* KELVIN=$(BUILD)/kelvin
 
 # Google Benchmark timing runs into reports/bench/: JSON per suite and README.md (medians,
-# spread, machine load, the targets of issue 5). About 7 minutes. The repetitions are
-# interleaved at random across the suite, so that the shared host's slow and fast minutes fall
-# on every benchmark alike rather than on all repetitions of one (the targets compare
-# benchmarks with each other: 128^2 against 1024^2, with tracers against without).
+# spread, machine load, CPU SIMD flags and the kernels' SIMD target, the targets of issue 5 as
+# ratios between benchmarks of the same run). About 8 minutes. The repetitions are interleaved
+# at random across each suite, so that the shared host's slow and fast minutes fall on every
+# benchmark alike rather than on all repetitions of one (the targets compare benchmarks with
+# each other: kernels with plain loops, 128^2 with 1024^2, with tracers against without).
+# `make bench BENCH_SIMD=avx2` runs the suites with KELVIN_SIMD=avx2 (the kernels' target; sse2,
+# avx2, avx512) into reports/bench/avx2/. bench_threads (2 threads with a busy core, passive wait
+# policy against libgomp's default) runs each case in a fresh process, 3 repetitions.
 BENCH_ARGS ?= --benchmark_repetitions=7 --benchmark_min_time=0.15 --benchmark_enable_random_interleaving=true
+BENCH_THREADS_ARGS ?= --benchmark_repetitions=3 --benchmark_enable_random_interleaving=true
+BENCH_SIMD ?=
+BENCH_OUT ?= reports/bench$(if $(BENCH_SIMD),/$(BENCH_SIMD))
+BENCH_ENV := $(if $(BENCH_SIMD),KELVIN_SIMD=$(BENCH_SIMD))
 bench: build
-	mkdir -p reports/bench
-	$(BUILD)/bench/bench_hpm $(BENCH_ARGS) --benchmark_out=reports/bench/.bench_hpm.json.tmp --benchmark_out_format=json
-	mv reports/bench/.bench_hpm.json.tmp reports/bench/bench_hpm.json
-	OMP_NUM_THREADS=1 $(BUILD)/bench/bench_sph $(BENCH_ARGS) --benchmark_out=reports/bench/.bench_sph.json.tmp --benchmark_out_format=json
-	mv reports/bench/.bench_sph.json.tmp reports/bench/bench_sph.json
-	$(BUILD)/bench/bench_summary reports/bench/.README.md.tmp "$$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)" \
-	  reports/bench/bench_hpm.json reports/bench/bench_sph.json
-	mv reports/bench/.README.md.tmp reports/bench/README.md
+	mkdir -p $(BENCH_OUT)
+	$(BENCH_ENV) $(BUILD)/bench/bench_hpm $(BENCH_ARGS) --benchmark_out=$(BENCH_OUT)/.bench_hpm.json.tmp --benchmark_out_format=json
+	mv $(BENCH_OUT)/.bench_hpm.json.tmp $(BENCH_OUT)/bench_hpm.json
+	$(BENCH_ENV) OMP_NUM_THREADS=1 $(BUILD)/bench/bench_sph $(BENCH_ARGS) --benchmark_out=$(BENCH_OUT)/.bench_sph.json.tmp --benchmark_out_format=json
+	mv $(BENCH_OUT)/.bench_sph.json.tmp $(BENCH_OUT)/bench_sph.json
+	$(BENCH_ENV) $(BUILD)/bench/bench_threads $(BENCH_THREADS_ARGS) --benchmark_out=$(BENCH_OUT)/.bench_threads.json.tmp --benchmark_out_format=json
+	mv $(BENCH_OUT)/.bench_threads.json.tmp $(BENCH_OUT)/bench_threads.json
+	$(BUILD)/bench/bench_summary $(BENCH_OUT)/.README.md.tmp "$$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)" \
+	  $(BENCH_OUT)/bench_hpm.json $(BENCH_OUT)/bench_sph.json $(BENCH_OUT)/bench_threads.json
+	mv $(BENCH_OUT)/.README.md.tmp $(BENCH_OUT)/README.md
 
 # Optional, not part of CI: kelvin's fixed-kernel SPH step against PySPH on the same case
 # (needs Debian's python3-pysph: apt-get install -y python3-pysph). Writes reports/bench/pysph.md.
