@@ -421,7 +421,7 @@ BENCHMARK(BM_TracerGather)->Args({128, 32, 3200, 1})->Args({128, 32, 3200, 2})->
 BENCHMARK(BM_CirculationStudyRun)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 int main(int argc, char** argv) {
-  kelvin::apply_wait_policy(argv);  // first: may re-execute the process (solver/threads.hpp)
+  kelvin::apply_wait_policy(argv, true);  // first: may re-execute the process (solver/threads.hpp)
   const double diff = check_plain_step();
   char b[160];
   std::snprintf(b, sizeof b, "max |x, y, u, v - plain| after 5 steps at 128^2 = %.2e (tolerance %.0e)", diff,

@@ -64,7 +64,7 @@ const char* cpu_simd_flags() {
 }
 
 int benchmark_main(int argc, char** argv) {
-  apply_wait_policy(argv);
+  apply_wait_policy(argv, true);
   const char* wp = std::getenv("OMP_WAIT_POLICY");
   const char* sc = std::getenv("GOMP_SPINCOUNT");
   const char* forced = std::getenv("KELVIN_SIMD");

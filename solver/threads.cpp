@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -32,10 +33,23 @@ int from_environment() {
 }
 }  // namespace
 
-void apply_wait_policy(char** argv) {
+namespace {
+// More than one solver thread may run: `--threads` is on the command line (any value; CLI11
+// takes `--threads N` and `--threads=N`), or OMP_NUM_THREADS is set to anything but 1. On one
+// thread no OpenMP worker ever waits, and the re-exec (one more process start) is skipped.
+bool may_use_threads(char** argv) {
+  for (char** a = argv + 1; *a; ++a)
+    if (std::strcmp(*a, "--threads") == 0 || std::strncmp(*a, "--threads=", 10) == 0) return true;
+  const char* env = std::getenv("OMP_NUM_THREADS");
+  return env && *env && std::strcmp(env, "1") != 0;
+}
+}  // namespace
+
+void apply_wait_policy(char** argv, bool multi_threaded) {
 #ifdef _OPENMP
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT") || std::getenv("KELVIN_WAIT_POLICY_EXEC"))
     return;  // the user's choice, or this image is the re-executed one
+  if (!argv || !argv[0] || !(multi_threaded || may_use_threads(argv))) return;
   if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0 || setenv("KELVIN_WAIT_POLICY_EXEC", "1", 1) != 0) return;
   execv("/proc/self/exe", argv);
   // Only reached when the exec failed: carry on with libgomp's default, as if never asked.
@@ -43,6 +57,7 @@ void apply_wait_policy(char** argv) {
   unsetenv("KELVIN_WAIT_POLICY_EXEC");
 #else
   (void)argv;
+  (void)multi_threaded;
 #endif
 }
 

@@ -13,11 +13,18 @@ namespace kelvin {
 // of a parallel region spin for about 300000 iterations (a few milliseconds) before it sleeps. On
 // a machine whose cores are shared with other processes that is the wrong trade: when a peer
 // thread is descheduled, the spinning thread burns the time slice the peer needs, and a
-// 2-thread step becomes many times slower than a 1-thread step (measured: SPH 64^2, 300 steps,
-// one core held by another process: 0.75-14.7 s on 2 threads against 0.34-0.55 s on 1). kelvin
-// therefore runs with OMP_WAIT_POLICY=passive (spin count 0: a waiting thread sleeps in the
-// kernel at once and is woken by its peer), unless the user chose a policy: when either
-// OMP_WAIT_POLICY or GOMP_SPINCOUNT is present in the environment it is left alone.
+// 2-thread step becomes many times slower than a 1-thread step. Measured with
+// bench/bench_threads.cpp (medians of 3, AVX-512 build, a competing process spinning on one of
+// the two cores, other work on the host, load about 12): HPM 128^2, 400 steps, 2 threads 4.0 s
+// under libgomp's default against 0.34 s on 1 thread; with OMP_WAIT_POLICY=passive 0.12 s.
+// SPH 64^2, 300 steps: 4.6 s default, 0.38 s on 1 thread, 0.095 s passive. Short spins were
+// no better (by hand, a shell loop pinned to one core, HPM 2 threads: GOMP_SPINCOUNT=300 0.10 s, 1000 0.13-0.71 s, 3000
+// 0.83-0.86 s). kelvin therefore runs with OMP_WAIT_POLICY=passive (spin count 0: a waiting
+// thread sleeps in the kernel at once and is woken by its peer), unless the user chose a
+// policy: when either OMP_WAIT_POLICY or GOMP_SPINCOUNT is present in the environment (even
+// empty) it is left alone. Nor does it matter on one thread (no worker ever waits): the
+// policy is set only when more than one thread may run, i.e. `--threads` is on the command line
+// or OMP_NUM_THREADS is set to anything but 1 (the only two ways kelvin's thread count is set).
 //
 // libgomp reads its environment once, in a constructor of libgomp.so that runs before main(),
 // so a setenv() in main() would change nothing. When the policy has to be set,
@@ -28,7 +35,9 @@ namespace kelvin {
 // never re-executes), and setting it by hand without OMP_WAIT_POLICY keeps libgomp's default
 // policy (the thread-policy benchmark does this to compare the two). When the re-exec fails
 // (no /proc), the process continues with libgomp's default. Without OpenMP this does nothing.
-void apply_wait_policy(char** argv);
+// multi_threaded: the caller may run several threads whatever its arguments (the benchmarks set
+// their thread counts themselves), so the policy is set without looking at them.
+void apply_wait_policy(char** argv, bool multi_threaded = false);
 
 // Largest thread count accepted by set_solver_threads (and --threads).
 inline constexpr int kMaxThreads = 256;

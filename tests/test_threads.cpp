@@ -192,28 +192,35 @@ class WaitPolicy : public testing::KelvinCliTest {
 
 TEST_F(WaitPolicy, PassiveWhenTheUserSetNothing) {
   if (!kHaveOpenMp) GTEST_SKIP() << "built without OpenMP";
-  const auto r = run("", "keys");
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  const auto spins = spin_counts(r.err);
-  // The first image had libgomp's default (300000 spins in GCC 12); the re-executed one runs
-  // passive, spin count 0, and is the one that does the work.
-  ASSERT_EQ(spins.size(), 2u) << r.err;
-  EXPECT_NE(spins[0], "0");
-  EXPECT_EQ(spins[1], "0");
-  EXPECT_NE(r.out.find("# Case-file keys"), std::string::npos) << "the re-executed kelvin did not do its work";
+  for (const auto& [env, args] : {std::pair<std::string, std::string>{"", "--threads 2 keys"},
+                                  {"", "keys --threads=2"},
+                                  {"OMP_NUM_THREADS=2", "keys"}}) {
+    const auto r = run(env, args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const auto spins = spin_counts(r.err);
+    // The first image had libgomp's default (300000 spins in GCC 12); the re-executed one runs
+    // passive, spin count 0, and is the one that does the work.
+    ASSERT_EQ(spins.size(), 2u) << env << " " << args << "\n" << r.err;
+    EXPECT_NE(spins[0], "0");
+    EXPECT_EQ(spins[1], "0");
+    EXPECT_NE(r.out.find("# Case-file keys"), std::string::npos) << "the re-executed kelvin did not do its work";
+  }
+  // One thread (the default): no worker waits, no re-exec.
+  for (const std::string env : {"", "OMP_NUM_THREADS=1"})
+    EXPECT_EQ(spin_counts(run(env, "keys").err).size(), 1u) << env;
 }
 
 TEST_F(WaitPolicy, TheUsersSettingWins) {
   if (!kHaveOpenMp) GTEST_SKIP() << "built without OpenMP";
-  const auto active = run("OMP_WAIT_POLICY=active", "keys");
+  const auto active = run("OMP_WAIT_POLICY=active", "--threads 2 keys");
   EXPECT_EQ(active.exit_code, 0) << active.err;
   EXPECT_NE(active.err.find("OMP_WAIT_POLICY = 'ACTIVE'"), std::string::npos) << active.err;
   EXPECT_EQ(spin_counts(active.err).size(), 1u) << "re-executed although the user set OMP_WAIT_POLICY";
-  const auto spin = run("GOMP_SPINCOUNT=4321", "keys");
+  const auto spin = run("GOMP_SPINCOUNT=4321", "--threads 2 keys");
   EXPECT_EQ(spin.exit_code, 0) << spin.err;
   EXPECT_EQ(spin_counts(spin.err), std::vector<std::string>{"4321"}) << spin.err;
   // The marker alone: no re-exec, libgomp's default stays (what bench_threads compares with).
-  const auto marker = run("KELVIN_WAIT_POLICY_EXEC=1", "keys");
+  const auto marker = run("KELVIN_WAIT_POLICY_EXEC=1", "--threads 2 keys");
   EXPECT_EQ(spin_counts(marker.err).size(), 1u) << marker.err;
   EXPECT_NE(spin_counts(marker.err), std::vector<std::string>{"0"}) << marker.err;
 }
@@ -222,9 +229,9 @@ TEST_F(WaitPolicy, TheUsersSettingWins) {
 // gives the same output and exit code with the re-exec as without it (OMP_WAIT_POLICY set).
 TEST_F(WaitPolicy, ArgumentsAndExitCodesSurviveTheReexec) {
   const std::string missing = testing::shell_quote((dir_ / "no such 'case'.toml").string()) + " --out " +
-                              testing::shell_quote((dir_ / "out dir").string());
-  for (const std::string& args : {"run " + missing, std::string("run"), std::string("--threads 0 keys"),
-                                  std::string("keys")}) {
+                              testing::shell_quote((dir_ / "out dir").string()) + " --threads 2";
+  for (const std::string& args : {"run " + missing, std::string("run --threads 2"), std::string("--threads 0 keys"),
+                                  std::string("--threads 2 keys"), std::string("--threads 2 run --bogus")}) {
     const auto reexec = run("", args, false);
     const auto direct = run("OMP_WAIT_POLICY=passive", args, false);
     EXPECT_EQ(reexec.exit_code, direct.exit_code) << args << "\n" << reexec.err;
