@@ -2,8 +2,9 @@
 // gather, interpolate, the rotation sweep, the tracer kick, and whole Strang steps, at 16
 // particles per cell from N = 128^2 (grid 32) to N = 1024^2 (grid 256), on the reference
 // two-vortex state; and, in the same run, what they are judged against (bench_summary.cpp):
-//   BM_Plain*     the plain scalar reference loops (plain_reference.hpp) and the plain Strang step
-//                 built from them, checked at start against the real step (check_plain_step);
+//   BM_Plain*     the plain scalar reference kernels (solver/spline_plain.hpp), a plain rotation
+//                 sweep and the plain Strang step built from them (bench/plain_reference.hpp),
+//                 checked at start against the real step (check_plain_step);
 //   BM_RowLoop*   the plain 4-wide row loops (row_loop.hpp) compiled for the SIMD target the
 //                 kernels run on (bench_support.hpp: simd_target);
 //   BM_Triad      a STREAM-like triad a = b + s c over 3 x 32 MiB, the memory bandwidth bound.
@@ -240,10 +241,11 @@ void BM_HpmRotate(benchmark::State& st) {
 // The plain scalar reference loops on the same states (args: side, grid; one thread).
 void BM_PlainSpread(benchmark::State& st) {
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
-  const bench::PlainGrid g(s.cfg.hpm.grid, s.cfg.physics);
+  const spline_plain::Grid g{s.cfg.hpm.grid, s.cfg.physics.L, s.cfg.physics.x0, s.cfg.physics.y0};
   std::vector<double> h(static_cast<std::size_t>(g.n) * g.n);
+  const double inv_dx = g.n / g.L;
   for (auto _ : st) {
-    bench::plain_spread(g, s.p.x, s.p.y, s.p.m, g.inv_dx * g.inv_dx, h);
+    spline_plain::spread(g, s.p.x, s.p.y, s.p.m, inv_dx * inv_dx, h);
     benchmark::DoNotOptimize(h.data());
   }
   set_counters(st, static_cast<double>(s.p.size()));
@@ -253,7 +255,7 @@ void BM_PlainGather(benchmark::State& st) {
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   auto& m = dynamic_cast<HpmModel&>(*s.model);
   m.update(s.p);
-  const bench::PlainGrid g(s.cfg.hpm.grid, s.cfg.physics);
+  const spline_plain::Grid g{s.cfg.hpm.grid, s.cfg.physics.L, s.cfg.physics.x0, s.cfg.physics.y0};
   std::vector<double> gx(s.p.size()), gy(s.p.size());
   for (auto _ : st) {
     bench::plain_gradient(g, m.smoothed_depth(), s.p.x, s.p.y, gx, gy);
@@ -266,7 +268,7 @@ void BM_PlainInterpolate(benchmark::State& st) {
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   auto& m = dynamic_cast<HpmModel&>(*s.model);
   m.update(s.p);
-  const bench::PlainGrid g(s.cfg.hpm.grid, s.cfg.physics);
+  const spline_plain::Grid g{s.cfg.hpm.grid, s.cfg.physics.L, s.cfg.physics.x0, s.cfg.physics.y0};
   std::vector<double> h(s.p.size());
   for (auto _ : st) {
     bench::plain_interpolate(g, m.smoothed_depth(), s.p.x, s.p.y, h);

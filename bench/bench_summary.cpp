@@ -135,12 +135,9 @@ int main(int argc, char** argv) {
   md << "- CPU: " << ctx("cpu_model") << ", " << context.value("num_cpus", 0) << " CPUs at "
      << context.value("mhz_per_cpu", 0) << " MHz, host " << context.value("host_name", "?") << "\n";
   md << "- CPU SIMD flags (/proc/cpuinfo): " << ctx("cpu_simd_flags") << "\n";
-  md << "- **SIMD target of the kernels: " << target << "** (dispatched: " << ctx("kernels_dispatched")
-     << "; KELVIN_SIMD = '" << ctx("kelvin_simd_env") << "')";
-  if (ctx("kelvin_simd_env") != "" && ctx("kelvin_simd_env") != target)
-    md << ". **KELVIN_SIMD asked for " << ctx("kelvin_simd_env") << " but the kernels ran as " << target
-       << "**: this build has no dispatcher";
-  md << "\n- OpenMP wait policy: OMP_WAIT_POLICY = " << ctx("omp_wait_policy") << ", GOMP_SPINCOUNT = '"
+  md << "- **SIMD target of the kernels: " << target << "** (KELVIN_SIMD = '" << ctx("kelvin_simd_env")
+     << "'; targets built: " << ctx("simd_targets_built") << "; the 4-wide row loops ran for the same target)\n";
+  md << "- OpenMP wait policy: OMP_WAIT_POLICY = " << ctx("omp_wait_policy") << ", GOMP_SPINCOUNT = '"
      << ctx("gomp_spincount") << "' (solver/threads.hpp)\n";
   md << "- Plain reference step: " << ctx("plain_step_check") << "\n";
   md << "- Load average at the start of each suite (the machine is shared; 2 CPUs):";

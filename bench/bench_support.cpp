@@ -3,37 +3,24 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
 
-#include "solver/threads.hpp"
-#ifdef KELVIN_BENCH_HAVE_DISPATCH
 #include "solver/simd/dispatch.hpp"
-#endif
+#include "solver/threads.hpp"
 
 namespace kelvin::bench {
 
-const char* simd_target() {
-#ifdef KELVIN_BENCH_HAVE_DISPATCH
-  return simd::target_name();
-#elif defined(__AVX512F__)
-  return "avx512";
-#elif defined(__AVX2__)
-  return "avx2";
-#else
-  return "sse2";
-#endif
-}
+const char* simd_target() { return simd::target_name(); }
 
-bool kernels_dispatched() {
-#ifdef KELVIN_BENCH_HAVE_DISPATCH
-  return true;
-#else
-  return false;
-#endif
+std::string simd_targets_built() {
+  std::string s;
+  for (simd::Target t : simd::built_targets()) s += std::string(s.empty() ? "" : " ") + simd::target_name(t);
+  return s;
 }
 
 namespace {
@@ -68,8 +55,13 @@ int benchmark_main(int argc, char** argv) {
   const char* wp = std::getenv("OMP_WAIT_POLICY");
   const char* sc = std::getenv("GOMP_SPINCOUNT");
   const char* forced = std::getenv("KELVIN_SIMD");
-  benchmark::AddCustomContext("simd_target", simd_target());
-  benchmark::AddCustomContext("kernels_dispatched", kernels_dispatched() ? "yes" : "no (whole-build -march)");
+  try {
+    benchmark::AddCustomContext("simd_target", simd_target());
+  } catch (const simd::TargetError& e) {  // a bad KELVIN_SIMD: say so, measure nothing
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  benchmark::AddCustomContext("simd_targets_built", simd_targets_built());
   benchmark::AddCustomContext("kelvin_simd_env", forced ? forced : "");
   benchmark::AddCustomContext("cpu_simd_flags", cpu_simd_flags());
   benchmark::AddCustomContext("cpu_model", cpuinfo_field("model name"));

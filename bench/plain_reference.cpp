@@ -3,77 +3,16 @@
 
 #include <cmath>
 
-#include "solver/bspline.hpp"
-
 namespace kelvin::bench {
 
-namespace {
-
-inline int fold(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
-
-// The grid coordinate s = (x - origin) / dx folded into [0, n): node floor(s), offset t.
-inline void locate(double x, double origin, double inv_dx, int n, int& i, double& t) {
-  double s = (x - origin) * inv_dx;
-  s -= n * std::floor(s / n);
-  if (!(s < n)) s = 0.0;  // s == n after rounding a tiny negative
-  i = static_cast<int>(s);
-  t = s - i;
-}
-
-}  // namespace
-
-void plain_spread(const PlainGrid& g, std::span<const double> x, std::span<const double> y,
-                  std::span<const double> m, double scale, std::span<double> h) {
-  for (double& v : h) v = 0.0;
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    int ix, iy;
-    double tx, ty, wx[4], wy[4], d[4];
-    locate(x[k], g.x0, g.inv_dx, g.n, ix, tx);
-    locate(y[k], g.y0, g.inv_dx, g.n, iy, ty);
-    CubicBSpline::weights(tx, wx, d);
-    CubicBSpline::weights(ty, wy, d);
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b)
-        h[static_cast<std::size_t>(fold(ix - 1 + a, g.n)) * g.n + fold(iy - 1 + b, g.n)] += scale * m[k] * wx[a] * wy[b];
-  }
-}
-
-void plain_interpolate(const PlainGrid& g, std::span<const double> field, std::span<const double> x,
+void plain_interpolate(const spline_plain::Grid& g, std::span<const double> field, std::span<const double> x,
                        std::span<const double> y, std::span<double> out) {
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    int ix, iy;
-    double tx, ty, wx[4], wy[4], d[4];
-    locate(x[k], g.x0, g.inv_dx, g.n, ix, tx);
-    locate(y[k], g.y0, g.inv_dx, g.n, iy, ty);
-    CubicBSpline::weights(tx, wx, d);
-    CubicBSpline::weights(ty, wy, d);
-    double s = 0;
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b)
-        s += field[static_cast<std::size_t>(fold(ix - 1 + a, g.n)) * g.n + fold(iy - 1 + b, g.n)] * wx[a] * wy[b];
-    out[k] = s;
-  }
+  for (std::size_t k = 0; k < x.size(); ++k) out[k] = spline_plain::interpolate(g, field, x[k], y[k]);
 }
 
-void plain_gradient(const PlainGrid& g, std::span<const double> field, std::span<const double> x,
+void plain_gradient(const spline_plain::Grid& g, std::span<const double> field, std::span<const double> x,
                     std::span<const double> y, std::span<double> gx, std::span<double> gy) {
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    int ix, iy;
-    double tx, ty, wx[4], wy[4], dwx[4], dwy[4];
-    locate(x[k], g.x0, g.inv_dx, g.n, ix, tx);
-    locate(y[k], g.y0, g.inv_dx, g.n, iy, ty);
-    CubicBSpline::weights(tx, wx, dwx);
-    CubicBSpline::weights(ty, wy, dwy);
-    double sx = 0, sy = 0;
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b) {
-        const double v = field[static_cast<std::size_t>(fold(ix - 1 + a, g.n)) * g.n + fold(iy - 1 + b, g.n)];
-        sx += v * dwx[a] * wy[b];
-        sy += v * wx[a] * dwy[b];
-      }
-    gx[k] = sx * g.inv_dx;
-    gy[k] = sy * g.inv_dx;
-  }
+  for (std::size_t k = 0; k < x.size(); ++k) spline_plain::gradient(g, field, x[k], y[k], gx[k], gy[k]);
 }
 
 // docs/method.md section 3: over tau the rotation flow u' = f0 J u (with x' = u) is
@@ -97,10 +36,11 @@ void plain_rotate(Particles& p, const double* gx, const double* gy, double a, do
 }
 
 PlainStrang::PlainStrang(const Physics& ph, const HpmOptions& opt)
-    : ph_(ph), grid_(opt.grid, ph), smoother_(ph, opt), h_(static_cast<std::size_t>(opt.grid) * opt.grid) {}
+    : ph_(ph), grid_{opt.grid, ph.L, ph.x0, ph.y0}, smoother_(ph, opt), h_(static_cast<std::size_t>(opt.grid) * opt.grid) {}
 
 void PlainStrang::gradients(const Particles& p) {
-  plain_spread(grid_, p.x, p.y, p.m, grid_.inv_dx * grid_.inv_dx, h_);  // eq. 5.1: h = dx^-2 sum m psi
+  const double inv_dx = grid_.n / grid_.L;
+  spline_plain::spread(grid_, p.x, p.y, p.m, inv_dx * inv_dx, h_);  // eq. 5.1: h = dx^-2 sum m psi
   smoother_.set_grid_depth(h_);
   smoother_.smooth();
   gx_.resize(p.size());
