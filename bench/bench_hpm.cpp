@@ -32,6 +32,7 @@
 #include "solver/loops.hpp"
 #include "solver/config_io.hpp"
 #include "solver/run.hpp"
+#include "solver/simd/dispatch.hpp"
 #include "solver/spline_grid.hpp"
 #include "solver/threads.hpp"
 #include "bench/bench_support.hpp"
@@ -238,7 +239,8 @@ void BM_HpmRotate(benchmark::State& st) {
   set_counters(st, static_cast<double>(s.p.size()));
 }
 
-// The plain scalar reference loops on the same states (args: side, grid; one thread).
+// The plain scalar reference kernels (spline_plain) and rotation on the same states (args: side,
+// grid; one thread).
 void BM_PlainSpread(benchmark::State& st) {
   State s(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
   const spline_plain::Grid g{s.cfg.hpm.grid, s.cfg.physics.L, s.cfg.physics.x0, s.cfg.physics.y0};
@@ -424,7 +426,13 @@ BENCHMARK(BM_CirculationStudyRun)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark
 
 int main(int argc, char** argv) {
   kelvin::apply_wait_policy(argv, true);  // first: may re-execute the process (solver/threads.hpp)
-  const double diff = check_plain_step();
+  double diff = NAN;
+  try {
+    diff = check_plain_step();
+  } catch (const kelvin::simd::TargetError& e) {  // a bad KELVIN_SIMD
+    std::fprintf(stderr, "bench_hpm: %s\n", e.what());
+    return 2;
+  }
   char b[160];
   std::snprintf(b, sizeof b, "max |x, y, u, v - plain| after 5 steps at 128^2 = %.2e (tolerance %.0e)", diff,
                 kPlainStepTolerance);

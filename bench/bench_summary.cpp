@@ -249,7 +249,8 @@ int main(int argc, char** argv) {
        << num("%.2f", median(r.ns_per_particle)) << " | " << r.label << " |\n";
   }
   md << "\nHPM benchmarks end in the OpenMP thread count (`/1`, `/2`); ns per particle is the wall time divided by "
-        "the points moved. `BM_Plain*` are the plain scalar reference loops (bench/plain_reference.hpp), "
+        "the points moved. `BM_Plain*` are the plain scalar reference kernels (solver/spline_plain.hpp) and "
+        "the plain step and rotation of bench/plain_reference.hpp, "
         "`BM_RowLoop*` the 4-wide row loops compiled for the kernels' SIMD target (bench/row_loop.hpp), "
         "`BM_BusyCore/<workload>/<policy>/<threads>/<busy>` the wait-policy runs of bench/bench_threads.cpp "
         "(workload 0 HPM 128^2 400 steps, 1 SPH 64^2 300 steps; policy 0 passive, 1 libgomp's default; busy 1: a "
