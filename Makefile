@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 OUT   ?= out
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test gate sanitize fuzz reference study bench bench-pysph docs-keys clean
+.PHONY: all deps configure build test test-baseline gate sanitize fuzz reference study bench bench-pysph docs-keys clean
 
 # The studies of reports/ (issue 3): `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
@@ -27,6 +27,12 @@ build: configure
 # The whole test suite (unit, regression). Under a few minutes on 2 cores.
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# The whole suite again with the kernels forced to the baseline target (KELVIN_SIMD; `make test`
+# runs the best target this CPU has), so both arithmetic paths are tested by one binary.
+BASELINE_SIMD ?= sse2
+test-baseline: build
+	KELVIN_SIMD=$(BASELINE_SIMD) ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
 # Only the CI gate: second-order circulation at smoke size and every negative control caught.
 gate: build

@@ -138,6 +138,11 @@ std::string version_text() {
   out += std::string("compiler: ") + build::compiler + "\n";
   out += "flags: " + one_line(build::flags) + "\n";
   out += std::string("build_type: ") + build::build_type + "\n";
+  std::string built, usable;
+  for (simd::Target t : simd::built_targets()) built += std::string(built.empty() ? "" : " ") + simd::target_name(t);
+  for (simd::Target t : simd::usable_targets()) usable += std::string(usable.empty() ? "" : " ") + simd::target_name(t);
+  out += std::string("simd_target: ") + simd::target_name() + " (built: " + built + "; this CPU runs: " + usable +
+         "; KELVIN_SIMD chooses another)\n";
   return out;
 }
 

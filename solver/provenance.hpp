@@ -40,7 +40,8 @@ nlohmann::json to_json(const Provenance& p);
 const std::string& executable_hash();
 
 // `kelvin --version`: "kelvin <version>" and one "key: value" line each for the commit, compiler,
-// flags and build type of this binary.
+// flags and build type of this binary, and the SIMD target its kernels run on (with the targets
+// built and those this CPU can run).
 std::string version_text();
 
 // One "<prefix>key: value" line per field, each ending in '\n' (newlines inside values become

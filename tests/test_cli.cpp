@@ -75,6 +75,7 @@ TEST_F(Cli, VersionAndSubcommandErrors) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out.rfind("kelvin ", 0), 0u) << r.out;
   EXPECT_NE(r.out.find("compiler: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("simd_target: "), std::string::npos) << r.out;
   r = kelvin("");
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.err.find("a subcommand is required"), std::string::npos) << r.err;

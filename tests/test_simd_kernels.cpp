@@ -313,7 +313,11 @@ TEST(SimdDispatch, PrintsTheChosenTargetAndForcesEverySupportedOne) {
   std::cout << "\n";
   const simd::Target before = simd::target();
   ASSERT_FALSE(simd::usable_targets().empty());
-  if (!std::getenv("KELVIN_SIMD")) {
+  // Unset, the best target this CPU runs; set (CI runs the suite a second time with
+  // KELVIN_SIMD=sse2), the one it names: the two runs exercise different kernels.
+  if (const char* env = std::getenv("KELVIN_SIMD"); env && *env) {
+    EXPECT_STREQ(simd::target_name(), env);
+  } else {
     EXPECT_EQ(before, simd::usable_targets().back()) << "the best usable target";
   }
   for (simd::Target t : simd::usable_targets()) {
