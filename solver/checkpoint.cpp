@@ -147,9 +147,10 @@ template <class A> void fields(A& a, Tracers& t) {
 }
 template <class A> void fields(A& a, DiagRow& d) {
   a(d.t); a(d.mass); a(d.kinetic); a(d.potential); a(d.energy); a(d.energy_rel_error); a(d.px); a(d.py); a(d.angular);
+  a(d.energy_abs_max);
 }
 template <class A> void fields(A& a, CirculationRow& c) {
-  a(c.t); a(c.ring); a(c.M); a(c.circulation); a(c.rel_error);
+  a(c.t); a(c.ring); a(c.M); a(c.circulation); a(c.rel_error); a(c.abs_sum);
 }
 template <class A> void fields(A& a, LoopRow& l) {
   a(l.t); a(l.ring); a(l.M); a(l.length); a(l.area); a(l.max_turning); a(l.max_segment_dx);

@@ -67,21 +67,28 @@ Tracers make_tracers(const std::vector<RingSpec>& specs) {
   return t;
 }
 
-double circulation(const Tracers& t, const Ring& ring, std::size_t M_sub, double f0,
-                   bool with_rotation) {
+CirculationSum circulation_sum(const Tracers& t, const Ring& ring, std::size_t M_sub, double f0,
+                               bool with_rotation) {
   const std::size_t st = stride_of(ring, M_sub);
   const double half_f0 = with_rotation ? 0.5 * f0 : 0.0;
   const auto& P = t.p;
   auto idx = [&](std::size_t m) { return ring.offset + (m % M_sub) * st; };
-  double sum = 0;
+  double sum = 0, abs_sum = 0;
   for (std::size_t m = 0; m < M_sub; ++m) {
     const std::size_t i = idx(m), ip = idx(m + 1), im = idx(m + M_sub - 1);
     // absolute velocity u + (f0/2) J X, J X = (-y, x)
     const double ax = P.u[i] - half_f0 * P.y[i];
     const double ay = P.v[i] + half_f0 * P.x[i];
-    sum += ax * (P.x[ip] - P.x[im]) + ay * (P.y[ip] - P.y[im]);
+    const double dx = P.x[ip] - P.x[im], dy = P.y[ip] - P.y[im];
+    sum += ax * dx + ay * dy;
+    abs_sum += std::hypot(ax, ay) * std::hypot(dx, dy);
   }
-  return 0.5 * sum;
+  return {0.5 * sum, 0.5 * abs_sum};
+}
+
+double circulation(const Tracers& t, const Ring& ring, std::size_t M_sub, double f0,
+                   bool with_rotation) {
+  return circulation_sum(t, ring, M_sub, f0, with_rotation).value;
 }
 
 LoopGeometry loop_geometry(const Tracers& t, const Ring& ring, std::size_t M_sub) {

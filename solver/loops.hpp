@@ -22,6 +22,18 @@ Tracers make_tracers(const std::vector<RingSpec>& specs);
 double circulation(const Tracers& t, const Ring& ring, std::size_t M_sub, double f0,
                    bool with_rotation = true);
 
+// The same sum and, beside it, abs_sum = (1/2) sum_m |u_m + (f0/2) J X_m| |X_m+1 - X_m-1|, the
+// sum of the magnitudes the quadrature adds up: its floating-point error is at most
+// gamma_{2M+4} abs_sum (Higham 2002, eq. 3.5 for a dot product of length 2M, plus the rounding
+// of the differences and of the absolute velocity), so abs_sum / |C| says how far round-off can
+// move e_M.
+struct CirculationSum {
+  double value = 0;
+  double abs_sum = 0;
+};
+CirculationSum circulation_sum(const Tracers& t, const Ring& ring, std::size_t M_sub, double f0,
+                               bool with_rotation = true);
+
 struct LoopGeometry {
   double length = 0;        // sum of segment lengths
   double area = 0;          // signed shoelace area (counter-clockwise positive)

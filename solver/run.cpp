@@ -39,11 +39,12 @@ void sample_loops(const RunConfig& cfg, const Tracers& tr, double t, double res_
     if (c0_out) c0_out->emplace_back();
     for (std::size_t j = 0; j < ring.sample_M.size(); ++j) {
       const std::size_t M = ring.sample_M[j];
-      const double C = circulation(tr, ring, M, cfg.physics.f0,
-                                   !cfg.controls.circulation_without_rotation);
+      const CirculationSum cs = circulation_sum(tr, ring, M, cfg.physics.f0,
+                                                !cfg.controls.circulation_without_rotation);
+      const double C = cs.value;
       if (c0_out) (*c0_out)[r].push_back(C);
       const double Cref = c0 ? (*c0)[r][j] : C;
-      rec.circulation.push_back({t, r, M, C, (C - Cref) / Cref});
+      rec.circulation.push_back({t, r, M, C, (C - Cref) / Cref, cs.abs_sum});
       const LoopGeometry g = loop_geometry(tr, ring, M);
       rec.loops.push_back({t, r, M, g.length, g.area, g.max_turning, g.max_segment / res_len});
     }
@@ -143,7 +144,16 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
       throw std::runtime_error(os.str());
     }
     rec.max_energy_rel_error = std::max(rec.max_energy_rel_error, std::abs(d.energy_rel_error));
+    d.energy_abs_max = rec.max_energy_rel_error;
     rec.diagnostics.push_back(d);
+  };
+  // Between rows: only the running maximum of |H - H(0)| / available, so that the largest
+  // energy error is the every-step maximum whatever diagnostics_every is.
+  auto track_energy = [&]() {
+    sys.ensure_field();
+    const Conserved q = conserved_quantities(ph, *model, p);
+    rec.max_energy_rel_error =
+        std::max(rec.max_energy_rel_error, std::abs((q.energy - q0.energy) / rec.available_energy));
   };
   diag_row(0.0);
   std::vector<std::vector<double>>& C0 = st.circulation0;
@@ -235,6 +245,7 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
       const double t = static_cast<double>(step) * cfg.dt;
       const bool is_out = next_out < out_steps.size() && step == out_steps[next_out];
       if (step % cfg.diagnostics_every == 0 || is_out) diag_row(t);
+      else track_energy();
       if (is_out) {
         sample_loops(cfg, tr, t, rec.resolution_length, &C0, rec, nullptr);
         if (pv) rec.pv.push_back(pv->sample(t, p, tr));

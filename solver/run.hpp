@@ -21,6 +21,9 @@ struct DiagRow {
   double energy_rel_error = 0;  // (H(t) - H(0)) / available energy (METHOD 5)
   double px = 0, py = 0;        // linear momentum sum m u
   double angular = 0;           // angular momentum sum m (X x u) about the domain centre; NaN if periodic
+  // max over EVERY step so far (not only the rows written) of |H - H(0)| / available energy:
+  // with diagnostics_every > 1 the rows alone miss the peaks between them.
+  double energy_abs_max = 0;
 };
 
 struct CirculationRow {
@@ -29,6 +32,9 @@ struct CirculationRow {
   std::size_t M = 0;
   double circulation = 0;
   double rel_error = 0;  // e_M(t) = (C_M(t) - C_M(0)) / C_M(0)
+  // (1/2) sum_m |u_m + (f0/2) J X_m| |X_m+1 - X_m-1|: the sum of the quadrature's |terms|,
+  // which bounds its floating-point error (studies/study_runner.hpp, circulation_round_off).
+  double abs_sum = 0;
 };
 
 struct LoopRow {
@@ -49,7 +55,7 @@ struct RunRecord {
   std::vector<PvSample> pv;                // t = 0 and every output time (when cfg.pv)
   std::vector<Snapshot> snapshots;         // at cfg.snapshot_times
   double available_energy = 0;             // H(0) - c0 (sum m)^2 / (2 L^2)
-  double max_energy_rel_error = 0;         // max over sampled times of |H(t) - H(0)| / available
+  double max_energy_rel_error = 0;         // max over every step of |H(t) - H(0)| / available
   double resolution_length = 0;
   std::size_t n_particles = 0, n_tracers = 0;
   long steps = 0;                          // steps taken (all of them when complete)

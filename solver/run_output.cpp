@@ -56,6 +56,8 @@ std::string render_diagnostics(const RunRecord& rec, const Provenance& prov) {
       s += ',';
     }
     put(s, d.angular);
+    s += ',';
+    put(s, d.energy_abs_max);
     s += '\n';
   }
   return s;
@@ -73,7 +75,8 @@ std::string render_circulation(const RunRecord& rec, const Provenance& prov) {
     put(s, c.ring); s += ',';
     put(s, c.M); s += ',';
     put(s, c.circulation); s += ',';
-    put(s, c.rel_error); s += '\n';
+    put(s, c.rel_error); s += ',';
+    put(s, c.abs_sum); s += '\n';
   }
   return s;
 }

@@ -6,8 +6,11 @@
 //
 // CSV files start with provenance comment lines ('#'), then one header line, then rows with
 // numbers at full precision (%.17g). revolutions = t / (4*pi/|f0|), "nan" when f0 = 0.
-//   diagnostics.csv : t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular
-//   circulation.csv : t,revolutions,ring,M,circulation,rel_error
+//   diagnostics.csv : t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular,
+//                     energy_abs_max (max over every step up to t of |energy_rel_error|, also
+//                     between rows)
+//   circulation.csv : t,revolutions,ring,M,circulation,rel_error,abs_sum (the sum of the
+//                     quadrature's |terms|, loops.hpp circulation_sum)
 //   loops.csv       : t,revolutions,ring,M,length,area,max_turning_deg,max_segment_dx
 #include <filesystem>
 #include <string>
@@ -20,8 +23,8 @@
 namespace kelvin {
 
 inline constexpr const char* diagnostics_header =
-    "t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular";
-inline constexpr const char* circulation_header = "t,revolutions,ring,M,circulation,rel_error";
+    "t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular,energy_abs_max";
+inline constexpr const char* circulation_header = "t,revolutions,ring,M,circulation,rel_error,abs_sum";
 inline constexpr const char* loops_header = "t,revolutions,ring,M,length,area,max_turning_deg,max_segment_dx";
 
 struct RunOutputs {

@@ -103,7 +103,76 @@ std::string quantity_label(const Series& s) {
 }
 
 std::string_view to_string(FitStatus s) {
-  return s == FitStatus::asymptotic ? "asymptotic" : "not asymptotic";
+  switch (s) {
+    case FitStatus::asymptotic: return "asymptotic";
+    case FitStatus::floor: return "floor";
+    case FitStatus::excluded: return "excluded";
+    case FitStatus::not_asymptotic: break;
+  }
+  return "not asymptotic";
+}
+
+std::string_view to_string(LimitStatus s) {
+  switch (s) {
+    case LimitStatus::consistent: return "consistent with 0";
+    case LimitStatus::defect: return "defect";
+    case LimitStatus::not_tested: break;
+  }
+  return "not tested";
+}
+
+double richardson(double e_fine, double e_coarse, double h_fine, double h_coarse, double p) {
+  const double rp = std::pow(h_coarse / h_fine, p);
+  return e_fine + (e_fine - e_coarse) / (rp - 1);
+}
+
+Extrapolation extrapolate_limit(const SeriesAnalysis& a) {
+  Extrapolation x;
+  const Series& s = a.series;
+  x.k = s.defect_k;
+  // The finest three levels with a finite error that are not excluded (a broken-down run).
+  std::vector<const AnalyzedPoint*> fine;
+  for (auto it = a.points.rbegin(); it != a.points.rend() && fine.size() < 3; ++it)
+    if (std::isfinite(it->error) && it->drop_reason.rfind("excluded: ", 0) != 0) fine.push_back(&*it);
+  if (fine.size() < 3) {
+    x.note = "needs the 3 finest levels with a finite error, has " + std::to_string(fine.size());
+    return x;
+  }
+  const AnalyzedPoint &f = *fine[0], &m = *fine[1], &c = *fine[2];
+  const bool fitted_ok = a.fit.status == FitStatus::asymptotic && std::isfinite(a.fit.order);
+  if (fitted_ok) x.e_inf_fitted = richardson(f.error, m.error, f.h, m.h, a.fit.order);
+  if (std::isfinite(s.p_expected) && s.p_expected > 0) {
+    x.p = s.p_expected;
+    x.p_source = "expected";
+  } else if (fitted_ok && a.fit.order > 0) {
+    x.p = a.fit.order;
+    x.p_source = "fitted";
+  } else {
+    x.note = "no expected order and no asymptotic fit to extrapolate with";
+    return x;
+  }
+  x.e_inf = richardson(f.error, m.error, f.h, m.h, x.p);
+  x.e_inf_next = richardson(m.error, c.error, m.h, c.h, x.p);
+  x.u_truncation = std::abs(x.e_inf - x.e_inf_next);
+  x.u_order = 0;
+  if (x.p_source == "fitted")
+    for (double q : {a.fit.ci_low, a.fit.ci_high})
+      if (std::isfinite(q) && q > 0)
+        x.u_order = std::max(x.u_order, std::abs(richardson(f.error, m.error, f.h, m.h, q) - x.e_inf));
+  x.u = std::hypot(x.u_truncation, x.u_order);
+  const double rp = std::pow(m.h / f.h, x.p);
+  x.round_off = (rp * f.round_off + m.round_off) / (rp - 1);
+  if (!std::isfinite(x.round_off)) {
+    x.note = "no round-off bound for the finest levels";
+    return x;
+  }
+  x.bound = x.k * x.u + x.round_off;
+  x.status = std::abs(x.e_inf) > x.bound ? LimitStatus::defect : LimitStatus::consistent;
+  x.note = "|e_inf| = " + format_number("%.3g", std::abs(x.e_inf)) +
+           (x.status == LimitStatus::defect ? " > " : " <= ") + "k u + b = " + format_number("%g", x.k) +
+           " x " + format_number("%.3g", x.u) + " + " + format_number("%.3g", x.round_off) + " (order " +
+           format_number("%g", x.p) + ", " + x.p_source + ")";
+  return x;
 }
 
 // ---- Analysis ------------------------------------------------------------------------------
@@ -127,6 +196,8 @@ SeriesAnalysis analyze(const Series& s) {
     a.value = p.value;
     a.h = resolution_h(s.axis, p.value);
     a.error = p.error;
+    a.round_off = p.round_off;
+    a.excluded = p.excluded;
     a.annotations = p.annotations;
     pts.push_back(std::move(a));
   }
@@ -141,11 +212,15 @@ SeriesAnalysis analyze(const Series& s) {
   for (std::size_t i = 0; i + 1 < pts.size(); ++i)
     pts[i].local_order = local_order(pts[i].error, pts[i + 1].error, pts[i].h, pts[i + 1].h);
 
-  // 3. Round-off floor.
+  // 3. Excluded points (a broken-down run), then the round-off floor.
   std::vector<std::size_t> left;
+  std::string excluded_reason;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const double a = std::abs(pts[i].error);
-    if (!std::isfinite(a)) {
+    if (!pts[i].excluded.empty()) {
+      pts[i].drop_reason = "excluded: " + pts[i].excluded;
+      excluded_reason = pts[i].excluded;
+    } else if (!std::isfinite(a)) {
       pts[i].drop_reason = "non-finite error (" + format_number("%g", pts[i].error) + ")";
     } else if (a <= s.round_off_floor || a == 0) {
       pts[i].drop_reason = "at round-off floor (|e| = " + format_number("%.3g", a) +
@@ -172,6 +247,48 @@ SeriesAnalysis analyze(const Series& s) {
     }
   }
 
+  Fit& fit = out.fit;
+  auto finish = [&]() -> SeriesAnalysis& {
+    for (std::size_t i : left) pts[i].used = true;
+    fit.n_used = left.size();
+    fit.n_dropped = pts.size() - left.size();
+    if (!std::isnan(s.p_expected)) {
+      if (fit.status != FitStatus::asymptotic) out.judgement = "no fit";
+      else if (fit.dof() < kMinDegreesOfFreedom)
+        out.judgement = "not judged: " + std::to_string(fit.dof()) + " degree" + (fit.dof() == 1 ? "" : "s") +
+                        " of freedom (" + std::to_string(fit.n_used) + " points)";
+      else out.judgement = out.within_expected ? "within" : "not within";
+    }
+    if (s.zero_limit) out.limit = extrapolate_limit(out);
+    return out;
+  };
+
+  // Every point excluded: no fit, and the reason is the exclusion's.
+  if (left.empty() && !excluded_reason.empty()) {
+    fit.status = FitStatus::excluded;
+    fit.note = excluded_reason;
+    return finish();
+  }
+
+  // 3c. Floor (top of convergence.hpp): differences shrinking by >= 2 while the value stays.
+  if (left.size() >= 3) {
+    const std::size_t n = left.size();
+    const double e_n = pts[left[n - 1]].error;
+    const double d_last = e_n - pts[left[n - 2]].error;
+    const double d_prev = pts[left[n - 2]].error - pts[left[n - 3]].error;
+    if (std::abs(d_last) <= 0.5 * std::abs(d_prev) && std::abs(d_last) <= kFloorRelativeChange * std::abs(e_n)) {
+      fit.status = FitStatus::floor;
+      fit.floor_value = e_n;
+      std::size_t from = n - 1;
+      while (from > 0 && std::abs(pts[left[from - 1]].error - e_n) <= kFloorRelativeChange * std::abs(e_n)) --from;
+      fit.floor_level = pts[left[from]].value;
+      fit.note = "converges to a non-zero floor " + format_number("%.4g", e_n) + ", reached at " + s.axis + " = " +
+                 format_number("%g", fit.floor_level) + " (finest change " + format_number("%.2g", d_last) +
+                 " after " + format_number("%.2g", d_prev) + ")";
+      return finish();
+    }
+  }
+
   // 4. Asymptotic window: drop the coarsest while it disagrees with the finer pairs.
   const double tol = s.window_tolerance;
   while (left.size() >= 4) {
@@ -185,7 +302,6 @@ SeriesAnalysis analyze(const Series& s) {
     left.erase(left.begin());
   }
 
-  Fit& fit = out.fit;
   fit.n_used = left.size();
   fit.n_dropped = pts.size() - left.size();
 
@@ -207,8 +323,7 @@ SeriesAnalysis analyze(const Series& s) {
       fit.status = FitStatus::asymptotic;
     }
   }
-  for (std::size_t i : left) pts[i].used = true;
-  if (fit.status != FitStatus::asymptotic) return out;
+  if (fit.status != FitStatus::asymptotic) return finish();
 
   // 6. Least squares on log-log axes.
   const std::size_t n = left.size();
@@ -235,11 +350,11 @@ SeriesAnalysis analyze(const Series& s) {
 
   if (!std::isnan(s.p_expected))
     out.within_expected = within(fit, s.p_expected - s.p_tolerance, s.p_expected + s.p_tolerance);
-  return out;
+  return finish();
 }
 
 bool within(const Fit& fit, double lo, double hi) {
-  return fit.status == FitStatus::asymptotic && std::isfinite(fit.ci_low) &&
+  return fit.status == FitStatus::asymptotic && fit.dof() >= kMinDegreesOfFreedom && std::isfinite(fit.ci_low) &&
          std::isfinite(fit.ci_high) && fit.ci_low >= lo && fit.ci_high <= hi;
 }
 

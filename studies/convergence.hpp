@@ -51,7 +51,49 @@
 //
 // Gate (issue 3 item 7): within(fit, 1.8, 2.2) is true only for an asymptotic fit whose whole
 // 95% CI lies inside [1.8, 2.2]: two-sided, so an implausibly high order fails, and so does a
-// correct order whose CI is too wide to tell.
+// correct order whose CI is too wide to tell; and only with at least kMinDegreesOfFreedom = 2
+// degrees of freedom (4 points): with 3 points the residual has one degree of freedom, the t
+// quantile is 12.7, and whether the CI lies inside an interval says nothing (judgement
+// "not judged", never "not within").
+//
+// Floor (step 7b): a quantity that converges to a non-zero value is not a power law in h. After
+// step 3b, with >= 3 points left, the series is a `floor` when (a) the successive differences
+// d_i = e_{i+1} - e_i shrink at least geometrically by a factor 2 towards the fine end,
+// |d_last| <= |d_prev| / 2, and (b) the finest difference is small against the value itself,
+// |d_last| <= kFloorRelativeChange |e_finest| (0.1). A clean power law C h^p refined by r = 2 has
+// |d_last| / |e_finest| = 2^p - 1 (3 for p = 2, 1 for p = 1, 0.1 only for p <= 0.14), so (b)
+// alone would call a very slow rate a floor; (a) then separates a slow rate (differences
+// shrinking by 2^p ~ 1.1) from a value that has settled (differences shrinking fast). A floor
+// reports its value (the finest error) and the coarsest level from which every finer error lies
+// within kFloorRelativeChange of it; it gets no order.
+//
+// Limit test (the defect test of the gate). A consistent loop quadrature converges to the
+// circulation of the continuous loop; when the time-discrete flow conserves circulation
+// exactly (paper section 4), e_M -> 0 as M -> infinity. A scheme that does not conserve it has
+// e_M = D + C h^p + ...: the order fit alone is fooled when |D| is below the finest loop's
+// quadrature error (the constant bends the log-log line only slightly). For series with
+// Series::zero_limit the analysis therefore extrapolates to h -> 0 (Richardson) from the finest
+// three levels (signed errors, the window plays no part: a defect is a fine-end property):
+//     R(f, c) = e_f + (e_f - e_c) / (r^p - 1),   r = h_c / h_f,
+// with p the EXPECTED order (the quadrature's, 2 for the central sum). Not the fitted order: the
+// defect bends the fit (for e = D + C h^2 the local order falls below 2 at the fine end), and
+// extrapolating with that biased p removes part of D along with the h^2 term. R with the fitted
+// order is reported beside it as a cross-check (and used when no order is expected, with the
+// spread of R over the fit's 95% CI of p added to the uncertainty).
+//   e_inf = R(finest pair); u = |R(finest pair) - R(next pair)|: the extrapolation's change with
+//   one level less. For a clean series C h^2 + D' h^4 (r = 2): R_1 = -4 D' h^4, R_2 = -64 D' h^4,
+//   so u = 60 |D'| h^4 = 15 |R_1|: u bounds what is left of the truncation error. A constant D
+//   cancels in u, so u does not grow with the defect it is testing.
+//   b = round-off bound of R: (r^p b_f + b_c) / (r^p - 1) with b the per-level round-off bound of
+//   e (Point::round_off; study_runner.cpp derives it from the loop's sum of |terms|).
+//   Verdict: `defect` when |e_inf| > k u + b (k = kDefaultDefectK = 3: a truncation remainder
+//   three times the measured change of R is not expected from a series that is already
+//   asymptotic), else `consistent with 0`; `not tested` (with a reason) with fewer than 3 levels
+//   or no order to extrapolate with.
+//
+// Excluded points: a point with Point::excluded (e.g. "disordered at t = 2.6 revolutions": the
+// run broke down, study_runner.cpp) is dropped before everything else with that reason, and
+// takes no part in the fit, the floor or the limit test.
 //
 // Cost: O(n log n) per series plus one O(n) GSL fit; n is a handful of refinement levels.
 #include <cmath>
@@ -68,6 +110,9 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline constexpr double kDefaultWindowTolerance = 0.2;  // |p_i - median| in units of order
 inline constexpr double kDefaultRoundOffFloor = 1e-13;  // |e| at or below: round-off
 inline constexpr double kDefaultOrderTolerance = 0.2;   // expected order -+ this: the gate
+inline constexpr std::size_t kMinDegreesOfFreedom = 2;  // n - 2 >= this to judge a CI (see above)
+inline constexpr double kFloorRelativeChange = 0.1;     // floor rule (b), see above
+inline constexpr double kDefaultDefectK = 3;            // limit test: |e_inf| > k u + b is a defect
 
 // ---- Axes ----------------------------------------------------------------------------------
 
@@ -101,6 +146,11 @@ struct Point {
   // Extra columns for this point, e.g. loop geometry at this M ("max segment", "min angle"),
   // in the order they should be shown.
   std::vector<std::pair<std::string, double>> annotations;
+  // Bound on the floating-point error of `error` itself (absolute, same units); NaN = unknown.
+  // Used by the limit test (see the top of this file).
+  double round_off = kNaN;
+  // Non-empty: the point is dropped with this reason before anything else (a broken-down run).
+  std::string excluded;
 };
 
 struct Series {
@@ -109,6 +159,9 @@ struct Series {
   double t_revolutions = kNaN;         // output time in revolutions; NaN = the whole run
   std::string variant;                 // optional label, e.g. integrator "strang"; "" = none
   double p_expected = kNaN;            // expected order; NaN = no expectation
+  std::string p_reason;                // why that order (e.g. "RK4: |R(iy)|^2 = 1 - y^6/72")
+  bool zero_limit = false;             // the error must vanish as h -> 0: run the limit test
+  double defect_k = kDefaultDefectK;   // limit test: defect when |e_inf| > k u + b
   double p_tolerance = kDefaultOrderTolerance;        // accepted: p_expected -+ p_tolerance
   double window_tolerance = kDefaultWindowTolerance;  // step 4/5 above
   double round_off_floor = kDefaultRoundOffFloor;     // step 3 above
@@ -123,8 +176,9 @@ std::string quantity_label(const Series& s);
 
 // ---- Analysis ------------------------------------------------------------------------------
 
-enum class FitStatus { asymptotic, not_asymptotic };
-std::string_view to_string(FitStatus s);  // "asymptotic" / "not asymptotic"
+enum class FitStatus { asymptotic, not_asymptotic, floor, excluded };
+// "asymptotic" / "not asymptotic" / "floor" / "excluded" (every point excluded, e.g. disordered)
+std::string_view to_string(FitStatus s);
 
 struct Fit {
   FitStatus status = FitStatus::not_asymptotic;
@@ -137,13 +191,41 @@ struct Fit {
   std::size_t n_used = 0;
   std::size_t n_dropped = 0;
   std::string note;         // why not asymptotic ("" when asymptotic)
+  double floor_value = kNaN;  // status floor: the value the error settled at (finest error)
+  double floor_level = kNaN;  // status floor: coarsest axis value from which it stays there
+  std::size_t dof() const { return n_used >= 2 ? n_used - 2 : 0; }
 };
+
+// The limit test (top of this file).
+enum class LimitStatus { not_tested, consistent, defect };
+std::string_view to_string(LimitStatus s);  // "not tested" / "consistent with 0" / "defect"
+
+struct Extrapolation {
+  LimitStatus status = LimitStatus::not_tested;
+  double p = kNaN;             // order the extrapolation used
+  std::string p_source;        // "expected" or "fitted"
+  double e_inf = kNaN;         // R(finest pair)
+  double e_inf_next = kNaN;    // R(next pair)
+  double u_truncation = kNaN;  // |e_inf - e_inf_next|
+  double u_order = kNaN;       // with the fitted p only: max |R(p_ci) - R(p)| over the CI ends
+  double u = kNaN;             // sqrt(u_truncation^2 + u_order^2)
+  double round_off = kNaN;     // b
+  double k = kNaN;
+  double bound = kNaN;         // k u + b
+  double e_inf_fitted = kNaN;  // cross-check: R(finest pair) with the fitted order
+  std::string note;            // why not tested, or the comparison in words
+};
+
+// R(f, c) = e_f + (e_f - e_c) / (r^p - 1), r = h_c / h_f.
+double richardson(double e_fine, double e_coarse, double h_fine, double h_coarse, double p);
 
 struct AnalyzedPoint {
   double value = kNaN;
   double h = kNaN;
   double error = kNaN;
   double local_order = kNaN;  // to the next finer point in the sorted list; NaN for the finest
+  double round_off = kNaN;    // as Point::round_off
+  std::string excluded;       // as Point::excluded
   bool used = false;          // in the fit
   std::string drop_reason;    // "" when used
   std::vector<std::pair<std::string, double>> annotations;
@@ -153,16 +235,24 @@ struct SeriesAnalysis {
   Series series;                      // as given (points unsorted)
   std::vector<AnalyzedPoint> points;  // coarse -> fine, dropped ones included
   Fit fit;
-  // Expected order -+ tolerance holds (false when p_expected is NaN or not asymptotic).
+  // Expected order -+ tolerance holds (false when p_expected is NaN, not asymptotic, or the fit
+  // has fewer than kMinDegreesOfFreedom degrees of freedom).
   bool within_expected = false;
+  // "within", "not within", "not judged: 1 degree of freedom (3 points)", "no fit" or "" (no
+  // expected order): what the tables print in their "within" column.
+  std::string judgement;
+  Extrapolation limit;  // the limit test (only with Series::zero_limit)
 };
 
 // The algorithm at the top of this file. Throws std::invalid_argument for an unknown axis or
 // bad values (not finite, <= 0, duplicate), with a message naming the series.
 SeriesAnalysis analyze(const Series& s);
 
-// True only when the fit is asymptotic and [ci_low, ci_high] lies inside [lo, hi].
+// True only when the fit is asymptotic, has >= kMinDegreesOfFreedom degrees of freedom and
+// [ci_low, ci_high] lies inside [lo, hi].
 bool within(const Fit& fit, double lo, double hi);
+// The limit test on the points of an analysis (called by analyze(); exposed for tests).
+Extrapolation extrapolate_limit(const SeriesAnalysis& a);
 
 // ---- The table -----------------------------------------------------------------------------
 

@@ -52,6 +52,22 @@ const double* annotation(const AnalyzedPoint& p, const std::string& name) {
 
 bool asymptotic(const Fit& f) { return f.status == FitStatus::asymptotic; }
 
+// The limit test in words: "e_inf = -2.0e-12 +- 2.9e-11 (b 2.4e-12): consistent with 0", "—".
+std::string limit_text(const SeriesAnalysis& a) {
+  if (!a.series.zero_limit) return "";
+  const Extrapolation& x = a.limit;
+  if (x.status == LimitStatus::not_tested) return "not tested (" + x.note + ")";
+  return "e_inf = " + num("%.2e", x.e_inf) + " \xC2\xB1 " + num("%.2e", x.u) + " (b " + num("%.1e", x.round_off) +
+         "): " + std::string(to_string(x.status));
+}
+
+// The fit in one phrase when it has no order: "floor 4.066e-03 from N = 64", the status.
+std::string status_text(const Fit& f) {
+  if (f.status == FitStatus::floor)
+    return "floor " + num("%.4g", f.floor_value) + " from " + num("%g", f.floor_level);
+  return std::string(to_string(f.status));
+}
+
 // ---- CSV -----------------------------------------------------------------------------------
 
 std::string csv_field(std::string_view s) {
@@ -106,8 +122,8 @@ std::string expected_text(const Series& s) {
 }
 
 std::string within_text(const SeriesAnalysis& a) {
-  if (std::isnan(a.series.p_expected)) return kDash;
-  return a.within_expected ? "yes" : "no";
+  if (std::isnan(a.series.p_expected) || a.judgement.empty()) return kDash;
+  return a.judgement;
 }
 
 std::string series_heading(const Series& s) {
@@ -181,7 +197,8 @@ std::string format_errors_csv(const ConvergenceTable& table) {
 
 std::string format_fits_csv(const ConvergenceTable& table) {
   std::string out = csv_provenance(table);
-  out += "quantity,axis,t_revolutions,order,stderr,ci_low,ci_high,r2,n_used,n_dropped,status\n";
+  out += "quantity,axis,t_revolutions,order,stderr,ci_low,ci_high,r2,n_used,n_dropped,status,"
+         "judgement,floor_value,floor_level,e_inf,e_inf_u,e_inf_roundoff,e_inf_bound,e_inf_p,e_inf_fitted,limit\n";
   for (const SeriesAnalysis& a : table.analyze()) {
     const Fit& f = a.fit;
     const bool ok = asymptotic(f);
@@ -190,7 +207,12 @@ std::string format_fits_csv(const ConvergenceTable& table) {
            csv_number(a.series.t_revolutions) + "," + field(f.order) + "," +
            field(f.std_error) + "," + field(f.ci_low) + "," + field(f.ci_high) + "," +
            field(f.r2) + "," + std::to_string(f.n_used) + "," + std::to_string(f.n_dropped) +
-           "," + std::string(to_string(f.status)) + "\n";
+           "," + std::string(to_string(f.status)) + "," + csv_field(a.judgement) + "," +
+           csv_number(f.floor_value) + "," + csv_number(f.floor_level) + ",";
+    const Extrapolation& x = a.limit;
+    out += csv_number(x.e_inf) + "," + csv_number(x.u) + "," + csv_number(x.round_off) + "," +
+           csv_number(x.bound) + "," + csv_number(x.p) + "," + csv_number(x.e_inf_fitted) + "," +
+           (a.series.zero_limit ? std::string(to_string(x.status)) : std::string()) + "\n";
   }
   return out;
 }
@@ -214,13 +236,18 @@ std::string format_markdown(const ConvergenceTable& table) {
   out += "Least squares of log|e| on log h over the points in the asymptotic window; "
          "95% CI from Student t with n - 2 degrees of freedom. "
          "A fit with fewer than 3 points left, or whose local orders do not settle, is "
-         "`not asymptotic` and has no number.\n\n";
+         "`not asymptotic` and has no number; one that settles at a non-zero value is a `floor` "
+         "(its value and the level from which it holds); a fit of 3 points (1 degree of freedom) is "
+         "not judged against the expected order. e_inf: the h -> 0 limit of the signed error by "
+         "Richardson extrapolation with the expected order from the finest two levels, \xC2\xB1 u "
+         "(its change with one level less), b its round-off bound; `defect` when |e_inf| > k u + b "
+         "(convergence.hpp).\n\n";
   out += "| quantity |";
   if (variants) out += " variant |";
   out += " axis | T [rev] | order | stderr | 95% CI | R\xC2\xB2 | used | dropped | status |"
-         " expected | within |\n|:---|";
+         " expected | within | e_inf |\n|:---|";
   if (variants) out += ":---|";
-  out += ":---|---:|---:|---:|:---:|---:|---:|---:|:---|:---|:---|\n";
+  out += ":---|---:|---:|---:|:---:|---:|---:|---:|:---|:---|:---|:---|\n";
   for (const SeriesAnalysis& a : all) {
     const Fit& f = a.fit;
     const bool ok = asymptotic(f);
@@ -233,9 +260,10 @@ std::string format_markdown(const ConvergenceTable& table) {
              num("%.6f", f.r2) + " | ";
     else
       out += std::string(kDash) + " | " + kDash + " | " + kDash + " | " + kDash + " | ";
+    const std::string lim = limit_text(a);
     out += std::to_string(f.n_used) + " | " + std::to_string(f.n_dropped) + " | " +
-           std::string(to_string(f.status)) + " | " + expected_text(a.series) + " | " +
-           within_text(a) + " |\n";
+           md_cell(status_text(f)) + " | " + expected_text(a.series) + " | " + md_cell(within_text(a)) +
+           " | " + (lim.empty() ? std::string(kDash) : md_cell(lim)) + " |\n";
   }
   out += "\n";
 
@@ -269,11 +297,23 @@ std::string format_markdown(const ConvergenceTable& table) {
            " dropped, status **" + std::string(to_string(f.status)) + "**";
     if (!f.note.empty()) out += " (" + md_cell(f.note) + ")";
     out += ". Expected order: " + expected_text(s);
+    if (!s.p_reason.empty()) out += " (" + md_cell(s.p_reason) + ")";
     if (!std::isnan(s.p_expected)) {
       if (!asymptotic(f)) out += ", no asymptotic fit to compare";
+      else if (a.judgement.rfind("not judged", 0) == 0) out += ", " + md_cell(a.judgement);
       else out += a.within_expected ? ", 95% CI within it" : ", 95% CI NOT within it";
     }
     out += ".\n\n";
+    if (s.zero_limit) {
+      const Extrapolation& x = a.limit;
+      out += "**Limit** (h \xE2\x86\x92 0): ";
+      if (x.status == LimitStatus::not_tested) out += "not tested (" + md_cell(x.note) + ").\n\n";
+      else
+        out += "e_inf = " + num("%.3e", x.e_inf) + " (next pair " + num("%.3e", x.e_inf_next) + "), u = " +
+               num("%.2e", x.u) + ", b = " + num("%.2e", x.round_off) + ", k u + b = " + num("%.2e", x.bound) +
+               " with order " + num("%g", x.p) + " (" + x.p_source + "); with the fitted order: " +
+               md_or_dash("%.3e", x.e_inf_fitted) + ". **" + std::string(to_string(x.status)) + "**.\n\n";
+    }
   }
   return out;
 }
@@ -294,11 +334,11 @@ std::string format_latex(const ConvergenceTable& table) {
   out += "\\begin{table}[htbp]\n\\centering\n";
   out += "\\caption{" + tex_escape(title) +
          ": fitted orders (least squares on log-log axes, 95\\% CI from Student $t$)}\n";
-  out += std::string("\\begin{tabular}{l") + (variants ? "l" : "") + "lrrrcrrrl}\n\\toprule\n";
+  out += std::string("\\begin{tabular}{l") + (variants ? "l" : "") + "lrrrcrrrll}\n\\toprule\n";
   out += "Quantity & ";
   if (variants) out += "Variant & ";
   out += "Axis & $T$ [rev] & Order & Std.\\ error & 95\\% CI & $R^2$ & Used & Dropped & "
-         "Expected \\\\\n\\midrule\n";
+         "Expected & $e_\\infty$ \\\\\n\\midrule\n";
   for (const SeriesAnalysis& a : all) {
     const Fit& f = a.fit;
     out += tex_escape(a.series.quantity) + " & ";
@@ -309,12 +349,18 @@ std::string format_latex(const ConvergenceTable& table) {
              num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) + "]$ & " +
              tex_number("%.6f", f.r2) + " & ";
     else
-      out += "\\multicolumn{4}{c}{not asymptotic} & ";
+      out += "\\multicolumn{4}{c}{" + tex_escape(status_text(f)) + "} & ";
     out += std::to_string(f.n_used) + " & " + std::to_string(f.n_dropped) + " & ";
     if (std::isnan(a.series.p_expected)) out += "---";
     else
       out += "$" + num("%g", a.series.p_expected) + " \\pm " + num("%g", a.series.p_tolerance) +
-             "$ (" + (a.within_expected ? "within" : "not within") + ")";
+             "$ (" + tex_escape(a.judgement) + ")";
+    out += " & ";
+    if (!a.series.zero_limit) out += "---";
+    else if (a.limit.status == LimitStatus::not_tested) out += "not tested";
+    else
+      out += tex_sci(a.limit.e_inf) + " $\\pm$ " + tex_sci(a.limit.u) + " (" +
+             std::string(to_string(a.limit.status)) + ")";
     out += " \\\\\n";
   }
   out += "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
@@ -354,7 +400,7 @@ std::string format_latex(const ConvergenceTable& table) {
                  "$, 95\\% CI $[" + num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) +
                  "]$, $R^2 = " + num("%.6f", f.r2) + "$";
     else
-      fit_line = "not asymptotic" + (f.note.empty() ? std::string() : " (" + tex_escape(f.note) + ")");
+      fit_line = tex_escape(status_text(f)) + (f.note.empty() ? std::string() : " (" + tex_escape(f.note) + ")");
     fit_line += "; " + std::to_string(f.n_used) + " used, " + std::to_string(f.n_dropped) +
                 " dropped";
     out += "\\multicolumn{" + std::to_string(n_cols) + "}{l}{" + fit_line + "} \\\\\n";
@@ -389,6 +435,8 @@ nlohmann::ordered_json to_json(const ConvergenceTable& table) {
     js["p_tolerance"] = number_or_null(s.p_tolerance);
     js["window_tolerance"] = s.window_tolerance;
     js["round_off_floor"] = s.round_off_floor;
+    js["p_reason"] = s.p_reason;
+    js["zero_limit"] = s.zero_limit;
     Json points = Json::array();
     Json dropped = Json::array();
     for (const AnalyzedPoint& p : a.points) {
@@ -400,6 +448,7 @@ nlohmann::ordered_json to_json(const ConvergenceTable& table) {
       jp["local_order"] = number_or_null(p.local_order);
       jp["used"] = p.used;
       jp["drop_reason"] = p.used ? Json(nullptr) : Json(p.drop_reason);
+      jp["round_off"] = number_or_null(p.round_off);
       Json ann = Json::object();
       for (const auto& [k, v] : p.annotations) ann[k] = number_or_null(v);
       jp["annotations"] = ann;
@@ -421,7 +470,28 @@ nlohmann::ordered_json to_json(const ConvergenceTable& table) {
     jf["n_used"] = f.n_used;
     jf["n_dropped"] = f.n_dropped;
     jf["within_expected"] = std::isnan(s.p_expected) ? Json(nullptr) : Json(a.within_expected);
+    jf["judgement"] = a.judgement;
+    jf["floor_value"] = number_or_null(f.floor_value);
+    jf["floor_level"] = number_or_null(f.floor_level);
     js["fit"] = jf;
+    if (s.zero_limit) {
+      const Extrapolation& x = a.limit;
+      js["limit"] = Json{{"status", std::string(to_string(x.status))},
+                         {"e_inf", number_or_null(x.e_inf)},
+                         {"e_inf_next", number_or_null(x.e_inf_next)},
+                         {"u", number_or_null(x.u)},
+                         {"u_truncation", number_or_null(x.u_truncation)},
+                         {"u_order", number_or_null(x.u_order)},
+                         {"round_off", number_or_null(x.round_off)},
+                         {"k", number_or_null(x.k)},
+                         {"bound", number_or_null(x.bound)},
+                         {"p", number_or_null(x.p)},
+                         {"p_source", x.p_source},
+                         {"e_inf_fitted", number_or_null(x.e_inf_fitted)},
+                         {"note", x.note}};
+    } else {
+      js["limit"] = nullptr;
+    }
     series.push_back(js);
   }
   j["series"] = series;
@@ -472,7 +542,9 @@ std::string format_plot_index(const ConvergenceTable& table) {
     const SeriesAnalysis& a = an[i];
     out += std::to_string(i) + " " + a.series.quantity + " " + a.series.axis + " " + g17(a.series.t_revolutions) +
            " " + quoted(a.series.variant) + " " + g17(a.fit.order) + " " + g17(a.fit.log_constant) + " " +
-           (a.fit.status == FitStatus::asymptotic ? "asymptotic" : "not_asymptotic") + "\n";
+           (a.fit.status == FitStatus::asymptotic ? "asymptotic"
+            : a.fit.status == FitStatus::floor ? "floor"
+            : a.fit.status == FitStatus::excluded ? "excluded" : "not_asymptotic") + "\n";
   }
   return out;
 }

@@ -37,8 +37,14 @@ J number_or_null(double x) {
 std::string format_errors_csv(const ConvergenceTable& table);
 
 // Provenance lines, then exactly
-// "quantity,axis,t_revolutions,order,stderr,ci_low,ci_high,r2,n_used,n_dropped,status",
-// then one row per series.
+// "quantity,axis,t_revolutions,order,stderr,ci_low,ci_high,r2,n_used,n_dropped,status,
+//  judgement,floor_value,floor_level,e_inf,e_inf_u,e_inf_roundoff,e_inf_bound,e_inf_p,
+//  e_inf_fitted,limit",
+// then one row per series. judgement: "within", "not within", "not judged: ...", "no fit" or
+// empty (no expected order); floor_*: status floor only; e_inf*: the limit test (convergence.hpp;
+// u its uncertainty, roundoff its bound b, bound = k u + b, p the order used, fitted the
+// cross-check with the fitted order), empty without Series::zero_limit; limit: "consistent
+// with 0", "defect", "not tested" or empty.
 std::string format_fits_csv(const ConvergenceTable& table);
 
 // Title, provenance, notes; per series a table of points (value, h, error, local order to the

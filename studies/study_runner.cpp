@@ -103,6 +103,13 @@ std::map<std::string, double> reference_errors(const Snapshot& s, const referenc
           {"pv_max", eqm / q_scale}};
 }
 
+double circulation_round_off(std::size_t M, double abs_sum_t, double abs_sum_0, double C0, long steps) {
+  constexpr double eps = 0x1p-53;
+  const double k = 2.0 * static_cast<double>(M) + 4;
+  const double gamma = k * eps / (1 - k * eps);
+  return (gamma * (abs_sum_t + abs_sum_0) + 4 * static_cast<double>(steps) * eps * abs_sum_t) / std::abs(C0);
+}
+
 CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Provenance& prov,
                             const reference::ReferenceSet* ref) {
   CaseRecord r;
@@ -117,13 +124,39 @@ CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Prove
   r.revolution_period = rec.config.physics.revolution_period();
   r.circulation = rec.circulation;
   r.loops = rec.loops;
+  r.dt = rec.config.dt;
+  // Disorder: the momentum growth of every row (study_runner.hpp).
+  std::vector<double> momentum_growth(rec.diagnostics.size(), NAN);
+  if (!rec.diagnostics.empty()) {
+    const auto& d0 = rec.diagnostics.front();
+    const double scale = std::sqrt(2 * d0.mass * d0.kinetic);
+    for (std::size_t i = 0; i < rec.diagnostics.size(); ++i) {
+      const auto& d = rec.diagnostics[i];
+      momentum_growth[i] = scale > 0 ? std::hypot(d.px - d0.px, d.py - d0.py) / scale : NAN;
+      if (std::isnan(r.disordered_at) && momentum_growth[i] > kDisorderMomentum) r.disordered_at = d.t;
+    }
+  }
   for (double t : rec.config.output_times) {
     CaseRecord::OutputMetrics m;
     m.t = t;
-    double worst = 0;
-    for (const auto& d : rec.diagnostics)
-      if (d.t <= t * (1 + 1e-12)) worst = std::max(worst, std::abs(d.energy_rel_error));
+    // The every-step maximum up to t: energy_abs_max of the last row at or before t (a row is
+    // written at every output time).
+    double worst = 0, growth = 0;
+    for (std::size_t i = 0; i < rec.diagnostics.size(); ++i) {
+      const auto& d = rec.diagnostics[i];
+      if (d.t > t * (1 + 1e-12)) break;
+      worst = std::max({worst, d.energy_abs_max, std::abs(d.energy_rel_error)});
+      if (std::isfinite(momentum_growth[i])) growth = std::max(growth, momentum_growth[i]);
+    }
     m.values["energy"] = worst;
+    m.values["momentum_growth"] = growth;
+    const LoopRow* finest = nullptr;
+    for (const auto& l : rec.loops)
+      if (l.ring == 0 && std::abs(l.t - t) <= 1e-9 * std::max(1.0, t) && (!finest || l.M > finest->M)) finest = &l;
+    if (finest) {
+      m.values["loop_turning_deg"] = finest->max_turning * 180 / M_PI;
+      m.values["loop_segment_dx"] = finest->max_segment_dx;
+    }
     for (const auto& p : rec.pv) {
       if (std::abs(p.t - t) > 1e-9 * std::max(1.0, t)) continue;
       m.values["pv_drift"] = p.drift_rms;
@@ -217,7 +250,8 @@ nlohmann::json to_json(const CaseRecord& r) {
   j["provenance"] = r.provenance;
   j["revolution_period"] = num_or_null(r.revolution_period);
   j["circulation"] = nlohmann::json::array();
-  for (const auto& c : r.circulation) j["circulation"].push_back({c.t, c.ring, c.M, c.circulation, c.rel_error});
+  for (const auto& c : r.circulation)
+    j["circulation"].push_back({c.t, c.ring, c.M, c.circulation, c.rel_error, num_or_null(c.abs_sum)});
   j["loops"] = nlohmann::json::array();
   for (const auto& l : r.loops)
     j["loops"].push_back({l.t, l.ring, l.M, l.length, l.area, l.max_turning, l.max_segment_dx});
@@ -233,6 +267,8 @@ nlohmann::json to_json(const CaseRecord& r) {
   j["energy_drift_per_rev"] = num_or_null(r.energy_drift_per_rev);
   j["energy_drift_share"] = num_or_null(r.energy_drift_share);
   j["momentum_drift"] = num_or_null(r.momentum_drift);
+  j["disordered_at"] = num_or_null(r.disordered_at);
+  j["dt"] = num_or_null(r.dt);
   j["steps"] = r.steps;
   j["wall_seconds"] = r.wall_seconds;
   j["steps_per_second"] = r.steps_per_second;
@@ -256,7 +292,7 @@ CaseRecord case_record_from_json(const nlohmann::json& j) {
   r.revolution_period = num_from(j.at("revolution_period"));
   for (const auto& c : j.at("circulation"))
     r.circulation.push_back({c.at(0).get<double>(), c.at(1).get<std::size_t>(), c.at(2).get<std::size_t>(),
-                             num_from(c.at(3)), num_from(c.at(4))});
+                             num_from(c.at(3)), num_from(c.at(4)), c.size() > 5 ? num_from(c.at(5)) : NAN});
   for (const auto& l : j.at("loops"))
     r.loops.push_back({l.at(0).get<double>(), l.at(1).get<std::size_t>(), l.at(2).get<std::size_t>(),
                        num_from(l.at(3)), num_from(l.at(4)), num_from(l.at(5)), num_from(l.at(6))});
@@ -271,6 +307,8 @@ CaseRecord case_record_from_json(const nlohmann::json& j) {
   r.energy_drift_per_rev = num_from(j.at("energy_drift_per_rev"));
   r.energy_drift_share = num_from(j.at("energy_drift_share"));
   r.momentum_drift = num_from(j.at("momentum_drift"));
+  r.disordered_at = j.contains("disordered_at") ? num_from(j.at("disordered_at")) : NAN;
+  r.dt = j.contains("dt") ? num_from(j.at("dt")) : NAN;
   r.steps = j.at("steps").get<long>();
   r.wall_seconds = j.at("wall_seconds").get<double>();
   r.steps_per_second = j.at("steps_per_second").get<double>();
@@ -322,6 +360,13 @@ CaseRecord run_or_load_case(const CaseSpec& c, const std::filesystem::path& work
   return r;
 }
 
+std::string GateVerdict::failed_checks() const {
+  std::string s;
+  for (const auto& c : checks)
+    if (!c.passed) s += (s.empty() ? "" : ", ") + c.name;
+  return s;
+}
+
 bool StudyResult::gate_ok() const {
   return std::all_of(gate.begin(), gate.end(), [](const GateVerdict& g) { return g.as_expected; });
 }
@@ -354,8 +399,19 @@ std::vector<double> output_times(const CaseRecord& r) {
   return t;
 }
 
-int integrator_order(const CaseRecord& r) {
-  return find_integrator(r.config.at("time").at("integrator").get<std::string>()).order;
+// The expected order of fit f for case r, with its reason.
+ExpectedOrder fit_expectation(const FitSpec& f, const CaseRecord& r) {
+  if (!f.order_from_integrator) return {f.order, f.reason};
+  const std::string name = r.config.at("time").at("integrator").get<std::string>();
+  const IntegratorInfo& info = find_integrator(name);
+  return expected_order(f.quantity, f.axis, name, info.order, info.symplectic);
+}
+
+// "disordered at t = 2 revolutions" when case r broke down at or before time t, else "".
+std::string disorder_at(const CaseRecord& r, double t) {
+  if (!(r.disordered_at <= t * (1 + 1e-12))) return "";
+  return "disordered at t = " + num("%.4g", revolutions(r.disordered_at, r.revolution_period)) +
+         " revolutions (momentum growth > " + num("%g", kDisorderMomentum) + ")";
 }
 
 std::string axes_label(const CaseRecord& r, const std::string& skip) {
@@ -427,13 +483,25 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
           s.axis = "M";
           s.t_revolutions = revolutions(t, r.revolution_period);
           s.variant = label;
-          s.p_expected = f.order_from_integrator ? integrator_order(r) : f.order;
+          const ExpectedOrder ex = fit_expectation(f, r);
+          s.p_expected = ex.order;
+          s.p_reason = ex.reason;
+          s.zero_limit = f.zero_limit;
+          s.defect_k = f.defect_k;
           s.p_tolerance = f.tolerance;
           s.window_tolerance = f.window_tolerance;
           s.round_off_floor = f.floor;
+          const std::string disorder = disorder_at(r, t);
           for (const auto& c : r.circulation) {
             if (c.ring != 0 || std::abs(c.t - t) > 1e-9 * std::max(1.0, t)) continue;
-            Point p{static_cast<double>(c.M), c.rel_error, {}};
+            Point p;
+            p.value = static_cast<double>(c.M);
+            p.error = c.rel_error;
+            for (const auto& c0 : r.circulation)
+              if (c0.ring == 0 && c0.M == c.M && c0.t == 0)
+                p.round_off = circulation_round_off(c.M, c.abs_sum, c0.abs_sum, c0.circulation,
+                                                    std::isfinite(r.dt) ? std::lround(t / r.dt) : 0);
+            p.excluded = disorder;
             for (const auto& l : r.loops)
               if (l.ring == 0 && l.M == c.M && std::abs(l.t - t) <= 1e-9 * std::max(1.0, t)) {
                 p.annotations = {{"length", l.length},
@@ -464,7 +532,11 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
           s.axis = f.axis;
           s.t_revolutions = revolutions(t, g.front()->revolution_period);
           s.variant = label;
-          s.p_expected = f.order_from_integrator ? integrator_order(*g.front()) : f.order;
+          const ExpectedOrder ex = fit_expectation(f, *g.front());
+          s.p_expected = ex.order;
+          s.p_reason = ex.reason;
+          s.zero_limit = f.zero_limit;
+          s.defect_k = f.defect_k;
           s.p_tolerance = f.tolerance;
           s.window_tolerance = f.window_tolerance;
           s.round_off_floor = f.floor;
@@ -472,7 +544,11 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
             double v = NAN;
             for (const auto& [k, x] : r->axis_values)
               if (k == f.axis) v = x;
-            s.points.push_back({v, quantity_at(f.quantity, *r, t), {}});
+            Point p;
+            p.value = v;
+            p.error = quantity_at(f.quantity, *r, t);
+            p.excluded = disorder_at(*r, t);
+            s.points.push_back(p);
           }
           table.add(s);
         }
@@ -486,33 +562,107 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
 
   if (spec.gate.enabled) {
     const auto analyses = table.analyze();
+    const double t_gate = spec.gate.revolutions;
+    auto of_variant = [](const std::string& label, const std::string& var) {
+      return label == var || label.rfind(var + " ", 0) == 0;
+    };
+    // The largest energy error at the gate time of a variant's cases (their finest level: the
+    // smallest dt, the largest N; on an M axis the variant is one run).
+    auto variant_energy = [&](const std::string& var) {
+      const CaseRecord* best = nullptr;
+      for (const auto& r : fitted) {
+        if (r.variant != var) continue;
+        if (!best) best = &r;
+        for (const auto& [k, v] : r.axis_values)
+          for (const auto& [k2, v2] : best->axis_values)
+            if (k == k2 && ((k == "dt" && v < v2) || (k == "N" && v > v2))) best = &r;
+      }
+      if (!best) return kNaN;
+      for (double t : output_times(*best))
+        if (std::abs(revolutions(t, best->revolution_period) - t_gate) < 1e-6) return quantity_at("energy", *best, t);
+      return kNaN;
+    };
+    const double energy_ref =
+        std::isfinite(spec.gate.energy_factor) ? variant_energy(spec.gate.energy_reference) : NAN;
     for (const auto& var : spec.variants) {
       GateVerdict g;
       g.variant = var.name;
       g.expect = var.expect;
-      bool found = false;
+      std::vector<const SeriesAnalysis*> mine;
       for (const auto& a : analyses) {
         const Series& s = a.series;
         if (s.quantity != spec.gate.quantity || s.axis != spec.gate.axis) continue;
-        if (!(std::abs(s.t_revolutions - spec.gate.revolutions) < 1e-6)) continue;
-        if (s.variant != var.name && s.variant.rfind(var.name + " ", 0) != 0) continue;
-        found = true;
+        if (!(std::abs(s.t_revolutions - t_gate) < 1e-6)) continue;
+        if (of_variant(s.variant, var.name)) mine.push_back(&a);
+      }
+      if (mine.empty()) {
+        g.checks.push_back({"order", false,
+                            "no series for the gate (quantity " + spec.gate.quantity + ", axis " + spec.gate.axis +
+                                ", T = " + num("%g", t_gate) + " revolutions)"});
+      } else {
+        // Order and limit: the first series of the variant (with a dt axis: the largest dt).
+        const SeriesAnalysis& a = *mine.front();
         g.fit = a.fit;
-        g.passed = within(a.fit, spec.gate.low, spec.gate.high);
+        g.limit = a.limit;
         std::ostringstream os;
-        if (a.fit.status == FitStatus::asymptotic)
+        if (a.fit.status == FitStatus::asymptotic) {
           os << "order " << num("%.4f", a.fit.order) << ", 95% CI [" << num("%.4f", a.fit.ci_low) << ", "
              << num("%.4f", a.fit.ci_high) << "]";
-        else
-          os << "not asymptotic" << (a.fit.note.empty() ? "" : ": " + a.fit.note);
-        g.detail = os.str();
-        break;
+          if (a.fit.dof() < kMinDegreesOfFreedom)
+            os << ", " << a.fit.dof() << " degree(s) of freedom: too few to judge (at least " << kMinDegreesOfFreedom
+               << ")";
+        } else {
+          os << to_string(a.fit.status) << (a.fit.note.empty() ? "" : ": " + a.fit.note);
+        }
+        g.checks.push_back({"order", within(a.fit, spec.gate.low, spec.gate.high), os.str()});
+        if (a.series.zero_limit) {
+          const Extrapolation& x = a.limit;
+          std::string d = "e_inf = " + num("%.3e", x.e_inf) + " +- " + num("%.2e", x.u);
+          if (x.status == LimitStatus::not_tested) d = "not tested: " + x.note;
+          else d += ": " + x.note;
+          g.checks.push_back({"defect", x.status == LimitStatus::consistent, d});
+        }
+        if (spec.gate.dt_consistency) {
+          // Every pair of dt: |e_inf(a) - e_inf(b)| <= k sqrt(u_a^2 + u_b^2) + b_a + b_b.
+          bool ok = mine.size() >= 2;
+          std::string d = ok ? "" : "needs the gate series at >= 2 dt, has " + std::to_string(mine.size());
+          for (std::size_t i = 0; i < mine.size(); ++i)
+            for (std::size_t j = i + 1; j < mine.size(); ++j) {
+              const Extrapolation &x = mine[i]->limit, &y = mine[j]->limit;
+              const double diff = std::abs(x.e_inf - y.e_inf);
+              const double bound = x.k * std::hypot(x.u, y.u) + x.round_off + y.round_off;
+              const bool pair_ok = diff <= bound;  // false for NaN: an untested series fails
+              ok = ok && pair_ok;
+              if (!pair_ok || d.empty())
+                d += (d.empty() ? "" : "; ") + mine[i]->series.variant + " vs " + mine[j]->series.variant +
+                     ": |de_inf| = " + num("%.3g", diff) + (pair_ok ? " <= " : " > ") + num("%.3g", bound);
+            }
+          g.checks.push_back({"dt-consistency", ok, d});
+        }
       }
-      if (!found) {
-        g.passed = false;
-        g.detail = "no series for the gate (quantity " + spec.gate.quantity + ", axis " + spec.gate.axis +
-                   ", T = " + num("%g", spec.gate.revolutions) + " revolutions)";
+      if (spec.gate.energy_enabled()) {
+        g.energy = variant_energy(var.name);
+        bool ok = std::isfinite(g.energy);
+        std::string d = "max |dH|/available = " + num("%.3e", g.energy);
+        if (std::isfinite(spec.gate.energy_max)) {
+          ok = ok && g.energy <= spec.gate.energy_max;
+          d += (g.energy <= spec.gate.energy_max ? " <= " : " > ") + num("%.3g", spec.gate.energy_max);
+        }
+        if (std::isfinite(spec.gate.energy_factor)) {
+          const double lim = spec.gate.energy_factor * energy_ref;
+          ok = ok && g.energy <= lim;
+          d += std::string(g.energy <= lim ? " <= " : " > ") + num("%g", spec.gate.energy_factor) + " x " +
+               spec.gate.energy_reference + "'s " + num("%.3e", energy_ref);
+        }
+        g.checks.push_back({"energy", ok, d});
       }
+      g.passed = !g.checks.empty() &&
+                 std::all_of(g.checks.begin(), g.checks.end(), [](const GateCheck& c) { return c.passed; });
+      std::string failed, passed;
+      for (const auto& c : g.checks)
+        (c.passed ? passed : failed) += std::string((c.passed ? passed : failed).empty() ? "" : "; ") + c.name +
+                                        (c.passed ? " ok" : " FAILED") + " (" + c.detail + ")";
+      g.detail = failed.empty() ? passed : failed + (passed.empty() ? "" : "; " + passed);
       g.as_expected = var.expect == "any" || (var.expect == "pass") == g.passed;
       res.gate.push_back(g);
     }
@@ -525,7 +675,7 @@ namespace {
 std::string cases_csv(const StudyResult& r, const std::string& prov_lines) {
   std::string out = prov_lines;
   out += "index,label,hash,steps,wall_seconds,steps_per_second,ns_per_particle_step,n_particles,n_tracers,"
-         "max_energy_error,energy_drift_per_rev,energy_drift_share,momentum_drift\n";
+         "max_energy_error,energy_drift_per_rev,energy_drift_share,momentum_drift,disordered_at_revolutions,disorder\n";
   for (std::size_t i = 0; i < r.records.size(); ++i) {
     const auto& c = r.records[i];
     out += std::to_string(i) + "," + c.label + "," + c.hash + "," + std::to_string(c.steps) + "," +
@@ -533,7 +683,8 @@ std::string cases_csv(const StudyResult& r, const std::string& prov_lines) {
            num("%.6g", c.ns_per_particle_step) + "," + std::to_string(c.n_particles) + "," +
            std::to_string(c.n_tracers) + "," + num("%.17g", c.max_energy_error) + "," +
            num("%.17g", c.energy_drift_per_rev) + "," + num("%.17g", c.energy_drift_share) + "," +
-           num("%.17g", c.momentum_drift) + "\n";
+           num("%.17g", c.momentum_drift) + "," + num("%.17g", revolutions(c.disordered_at, c.revolution_period)) +
+           "," + (std::isnan(c.disordered_at) ? std::string("ordered") : disorder_at(c, c.disordered_at)) + "\n";
   }
   return out;
 }
@@ -546,14 +697,16 @@ std::string md_or_dash(const char* f, double v) {
 std::string cases_md(const StudyResult& r) {
   std::string out =
       "| # | case | steps | wall [s] | steps/s | ns per point-step | max \\|dH\\|/avail | drift /rev | drift share | "
-      "momentum drift |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+      "momentum drift | disorder |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|:---|\n";
   for (std::size_t i = 0; i < r.records.size(); ++i) {
     const auto& c = r.records[i];
     out += "| " + std::to_string(i) + " | " + (c.label.empty() ? "—" : c.label) + " | " + std::to_string(c.steps) +
            " | " + md_or_dash("%.2f", c.wall_seconds) + " | " + md_or_dash("%.0f", c.steps_per_second) + " | " +
            md_or_dash("%.1f", c.ns_per_particle_step) + " | " + md_or_dash("%.3e", c.max_energy_error) + " | " +
            md_or_dash("%.2e", c.energy_drift_per_rev) + " | " + md_or_dash("%.2f", c.energy_drift_share) + " | " +
-           md_or_dash("%.2e", c.momentum_drift) + " |\n";
+           md_or_dash("%.2e", c.momentum_drift) + " | " +
+           (std::isnan(c.disordered_at) ? std::string("ordered") : "**" + disorder_at(c, c.disordered_at) + "**") +
+           " |\n";
   }
   return out;
 }
@@ -561,12 +714,38 @@ std::string cases_md(const StudyResult& r) {
 std::string gate_md(const StudySpec& spec, const StudyResult& r) {
   std::ostringstream os;
   os << "Gate: " << spec.gate.quantity << " in " << spec.gate.axis << " at T = " << spec.gate.revolutions
-     << " revolutions; an asymptotic fit whose 95% confidence interval lies inside [" << spec.gate.low << ", "
-     << spec.gate.high << "] passes.\n\n";
-  os << "| variant | fit | gate | expected | verdict |\n|---|---|---|---|---|\n";
-  for (const auto& g : r.gate)
-    os << "| " << (g.variant.empty() ? "—" : g.variant) << " | " << g.detail << " | " << (g.passed ? "pass" : "fail")
-       << " | " << g.expect << " | " << (g.as_expected ? "as expected" : "**UNEXPECTED**") << " |\n";
+     << " revolutions. A variant passes only if every check passes: order (an asymptotic fit with at least "
+     << kMinDegreesOfFreedom << " degrees of freedom whose 95% confidence interval lies inside [" << spec.gate.low
+     << ", " << spec.gate.high << "])";
+  bool limit = false;
+  for (const auto& f : spec.fits) limit = limit || (f.quantity == spec.gate.quantity && f.axis == spec.gate.axis && f.zero_limit);
+  if (limit)
+    os << "; defect (the Richardson limit e_inf of the signed error, with the expected order, consistent with 0: "
+          "|e_inf| <= k u + b, u its change with one level less, b its round-off bound)";
+  if (spec.gate.dt_consistency) os << "; dt-consistency (e_inf agrees across dt within k sqrt(u1^2 + u2^2) + b1 + b2)";
+  if (std::isfinite(spec.gate.energy_max))
+    os << "; energy (largest |H - H(0)| / available energy up to the gate time, every step, <= " << spec.gate.energy_max << ")";
+  if (std::isfinite(spec.gate.energy_factor))
+    os << "; energy (largest |H - H(0)| / available energy up to the gate time, every step, <= " << spec.gate.energy_factor
+       << " x that of " << spec.gate.energy_reference << ")";
+  os << ".\n\n";
+  os << "| variant | order | e_inf | checks | gate | failed | expected | verdict |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& g : r.gate) {
+    const std::string order = g.fit.status == FitStatus::asymptotic
+                                  ? num("%.4f", g.fit.order) + " [" + num("%.4f", g.fit.ci_low) + ", " +
+                                        num("%.4f", g.fit.ci_high) + "]"
+                                  : std::string(to_string(g.fit.status));
+    const std::string einf = g.limit.status == LimitStatus::not_tested
+                                 ? std::string("—")
+                                 : num("%.2e", g.limit.e_inf) + " ± " + num("%.1e", g.limit.u) + " (" +
+                                       std::string(to_string(g.limit.status)) + ")";
+    std::string detail = g.detail;
+    for (char& ch : detail)
+      if (ch == '|') ch = '/';
+    os << "| " << (g.variant.empty() ? "—" : g.variant) << " | " << order << " | " << einf << " | " << detail << " | "
+       << (g.passed ? "pass" : "fail") << " | " << (g.failed_checks().empty() ? "—" : g.failed_checks()) << " | "
+       << g.expect << " | " << (g.as_expected ? "as expected" : "**UNEXPECTED**") << " |\n";
+  }
   os << "\nOverall: " << (r.gate_ok() ? "every verdict as expected." : "**at least one verdict is unexpected.**")
      << "\n";
   return os.str();
@@ -579,9 +758,15 @@ nlohmann::json gate_json(const StudySpec& spec, const StudyResult& r) {
   j["revolutions"] = spec.gate.revolutions;
   j["low"] = spec.gate.low;
   j["high"] = spec.gate.high;
+  j["dt_consistency"] = spec.gate.dt_consistency;
+  j["energy_max"] = num_or_null(spec.gate.energy_max);
+  j["energy_factor"] = num_or_null(spec.gate.energy_factor);
+  j["energy_reference"] = spec.gate.energy_reference;
   j["ok"] = r.gate_ok();
   j["verdicts"] = nlohmann::json::array();
-  for (const auto& g : r.gate)
+  for (const auto& g : r.gate) {
+    nlohmann::json checks = nlohmann::json::array();
+    for (const auto& c : g.checks) checks.push_back({{"name", c.name}, {"passed", c.passed}, {"detail", c.detail}});
     j["verdicts"].push_back({{"variant", g.variant},
                              {"expect", g.expect},
                              {"passed", g.passed},
@@ -590,7 +775,16 @@ nlohmann::json gate_json(const StudySpec& spec, const StudyResult& r) {
                              {"ci_low", num_or_null(g.fit.ci_low)},
                              {"ci_high", num_or_null(g.fit.ci_high)},
                              {"status", std::string(to_string(g.fit.status))},
+                             {"e_inf", num_or_null(g.limit.e_inf)},
+                             {"e_inf_u", num_or_null(g.limit.u)},
+                             {"e_inf_roundoff", num_or_null(g.limit.round_off)},
+                             {"e_inf_bound", num_or_null(g.limit.bound)},
+                             {"limit", std::string(to_string(g.limit.status))},
+                             {"energy", num_or_null(g.energy)},
+                             {"failed", g.failed_checks()},
+                             {"checks", checks},
                              {"detail", g.detail}});
+  }
   return j;
 }
 

@@ -28,6 +28,45 @@ struct ReferenceSet;
 
 namespace kelvin::study {
 
+// ---- Disorder (broken-down runs are flagged, never fitted silently) ---------------------------
+//
+// Indicator: the total momentum's growth |P(t) - P(0)| / sqrt(2 m K(0)) (m total mass, K(0) the
+// initial kinetic energy), from every diagnostics row. The two-vortex start is symmetric under the
+// 180-degree rotation about the domain centre, so P = 0 by symmetry (|P| ~ 1e-15 from the lattice
+// sums' round-off); the symmetry can break only by round-off amplified by an instability, and
+// then P grows exponentially. (For a start without that symmetry, whose P need not be conserved
+// by the HPM force, this indicator does not apply.) Measured (HPM, Strang dt = 0.01, reports of
+// 4a897fd and kelvin run at N = 512^2 on a 128^2 grid with outputs every 0.25-0.5 revolutions):
+//   ordered runs: every case of every study (N = 32^2 ... 256^2, HPM and SPH, every integrator
+//     and dt, the controls, up to T = 15 revolutions): max 2.0e-14 (explicit_coriolis,
+//     translated); N = 256^2 on 64^2 up to T = 6: <= 2.7e-15 at every output time;
+//   N = 512^2 on 128^2: 1.2e-15 at 1 rev, 2.4e-14 at 1.5, 1.4e-11 at 2.0, 6.3e-10 at 2.25,
+//     8.3e-9 at 2.5, 3.4e-8 at 3, 1.5e-4 at 6; its loop (M = 3200) turns 0.47 degrees per segment
+//     at 2.0 revolutions, 1.2 at 2.25, 9.6 at 2.5, 88 at 2.75 (ordered runs: <= 1.0 up to T = 6,
+//     9.4 at T = 15).
+// Threshold kDisorderMomentum = 1e-11: 500x above the largest ordered value, 3400x below the
+// broken-down run's value at T = 3 (their geometric mean is 2.6e-11). A case is `disordered at
+// t = ...` from the first diagnostics row above it; from that time on its points are excluded
+// from every fit with that reason. Recorded beside it per output time (OutputMetrics values):
+// "momentum_growth" (max up to t), "loop_turning_deg" and "loop_segment_dx" of ring 0 at its
+// finest M (loops.csv). The loop's geometry is shown but does not trigger: a correct loop at
+// T = 15 turns by 115 degrees at M = 100 in an ordered flow, under-resolution of the loop that the
+// fit's window handles, not disorder of the flow. The particle-noise energy
+// sum_k m_k |u_k - u-bar(X_k)|^2 / 2 is not computed (see the report of this change).
+inline constexpr double kDisorderMomentum = 1e-11;
+
+// Round-off bound of e_M(t) = (C_M(t) - C_M(0)) / C_M(0), from the sums of the quadrature's
+// |terms| S(t), S(0) (CirculationRow::abs_sum) and the steps taken n:
+//   b = [gamma_{2M+4} (S(t) + S(0)) + 4 n eps S(t)] / |C_M(0)|,   gamma_k = k eps / (1 - k eps),
+// eps = 2^-53. First term: evaluating the two sums (a dot product of length 2M, the differences
+// and the absolute velocity rounded once each: Higham 2002, eq. 3.5). Second: every step rounds
+// each tracer's position and velocity (the kick and the rotation, a few roundings, 4 assumed),
+// and the circulation of the rounded loop differs from that of the exact one by at most
+// eps S per rounding of all positions or velocities (first order in the perturbation). The massive
+// particles' round-off needs no term: the theorem holds for any particle state, so it only
+// changes which (correct) flow the tracers follow.
+double circulation_round_off(std::size_t M, double abs_sum_t, double abs_sum_0, double C0, long steps);
+
 // What a study keeps of one run: everything the fits and tables read, nothing more.
 struct CaseRecord {
   std::string hash, binary, variant, label;
@@ -52,6 +91,8 @@ struct CaseRecord {
   double energy_drift_per_rev = 0;  // slope of the per-revolution envelope of |dH|/available
   double energy_drift_share = 0;    // slope x run length / max error: ~1 secular, ~0 bounded
   double momentum_drift = 0;        // max |P(t) - P(0)| / sqrt(2 mass kinetic(0))
+  double disordered_at = NAN;       // first time the momentum growth exceeds kDisorderMomentum; NaN: never
+  double dt = NAN;                  // the case's time step (round-off bound: steps to t)
   long steps = 0;
   double wall_seconds = 0, steps_per_second = 0, ns_per_particle_step = 0;
   std::size_t n_particles = 0, n_tracers = 0;
@@ -82,12 +123,24 @@ CaseRecord run_or_load_case(const CaseSpec& c, const std::filesystem::path& work
                             const CaseProgress& progress = {},
                             const reference::ReferenceSet* ref = nullptr);
 
+// One named check of a gate verdict: "order" (the fit's 95% CI inside [low, high]), "defect"
+// (the limit test: e_inf consistent with 0), "dt-consistency", "energy".
+struct GateCheck {
+  std::string name;
+  bool passed = false;
+  std::string detail;
+};
+
 struct GateVerdict {
   std::string variant, expect;
-  bool passed = false;      // within(fit, low, high)
+  bool passed = false;      // every check passed
   bool as_expected = false; // passed matches expect ("any" always)
   Fit fit;
-  std::string detail;
+  Extrapolation limit;      // the limit test of the gate series (status not_tested without one)
+  double energy = NAN;      // largest |dH|/available at the gate time (every step), with [gate.energy]
+  std::vector<GateCheck> checks;
+  std::string detail;       // the checks in words; the failed ones named first
+  std::string failed_checks() const;  // "defect, energy" or ""
 };
 
 struct WorkPrecisionTable;  // studies/work_precision.hpp

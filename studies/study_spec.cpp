@@ -205,6 +205,21 @@ const std::vector<QuantityInfo>& known_quantities() {
   return q;
 }
 
+ExpectedOrder expected_order(const std::string& quantity, const std::string& axis, const std::string& integrator,
+                             int classical_order, bool symplectic) {
+  const double p = classical_order;
+  const std::string ps = std::to_string(classical_order);
+  if (quantity == "energy" && axis == "dt") {
+    if (integrator == "rk4")
+      return {5, "rk4: |R(iy)|^2 = 1 - y^6/72 + O(y^8), an energy loss O(dt^6) per step, O(T dt^5) over T"};
+    if (symplectic)
+      return {p, integrator + ": symplectic of order " + ps + ", modified Hamiltonian H + O(dt^" + ps +
+                     "), bounded energy error O(dt^" + ps + ")"};
+    return {p, integrator + ": not symplectic, order " + ps + ": energy error O(T dt^" + ps + ")"};
+  }
+  return {p, integrator + ": classical order " + ps};
+}
+
 const AxisSpec* StudySpec::axis(const std::string& n) const {
   for (const auto& a : axes)
     if (a.name == n) return &a;
@@ -336,10 +351,22 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
       f.tolerance = r.number("tolerance", f.tolerance);
       f.window_tolerance = r.number("window_tolerance", f.window_tolerance);
       f.floor = r.number("floor", f.floor);
+      f.reason = r.str("reason", "");
+      if (f.order_from_integrator && !f.reason.empty())
+        r.fail("reason", "is given by the integrator with order = \"integrator\"; state a reason only for a number");
+      const std::string limit = r.str("limit", f.quantity == "circulation" && f.axis == "M" ? "zero" : "none");
+      if (limit != "zero" && limit != "none") r.fail("limit", "must be \"zero\" or \"none\", got \"" + limit + "\"");
+      f.zero_limit = limit == "zero";
+      if (f.zero_limit && (f.quantity != "circulation" || f.axis != "M"))
+        r.fail("limit", "= \"zero\" needs a signed error that vanishes as h -> 0; of the known quantities only "
+                        "circulation on axis M is one (the others are magnitudes or converge to a floor)");
+      f.defect_k = r.number("defect_k", f.defect_k);
+      if (!(f.defect_k > 0)) r.fail("defect_k", "must be > 0 (the limit test flags |e_inf| > defect_k u + b)");
       if (!(f.tolerance > 0)) r.fail("tolerance", "must be > 0");
       if (!(f.window_tolerance > 0)) r.fail("window_tolerance", "must be > 0");
       if (!(f.floor >= 0)) r.fail("floor", "must be >= 0");
-      r.check_unknown({"quantity", "axis", "order", "tolerance", "window_tolerance", "floor"});
+      r.check_unknown({"quantity", "axis", "order", "reason", "tolerance", "window_tolerance", "floor", "limit",
+                       "defect_k"});
       s.fits.push_back(f);
     }
   }
@@ -352,7 +379,32 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
     s.gate.revolutions = r.number("revolutions", s.gate.revolutions);
     s.gate.low = r.number("low", s.gate.low);
     s.gate.high = r.number("high", s.gate.high);
-    r.check_unknown({"quantity", "axis", "revolutions", "low", "high"});
+    if (const toml::node* d = r.get("dt_consistency")) {
+      if (!d->is_boolean()) r.fail("dt_consistency", "must be true or false");
+      s.gate.dt_consistency = d->as_boolean()->get();
+      if (s.gate.dt_consistency && !s.axis("dt"))
+        r.fail("dt_consistency", "= true needs a dt axis ([[axes]] name = \"dt\"): it compares e_inf across dt");
+    }
+    if (r.get("energy")) {
+      const toml::table* e = sub_table(*g, "energy", fname, true);
+      TableReader er(*e, "gate.energy", fname);
+      s.gate.energy_max = er.number("max", NAN);
+      s.gate.energy_factor = er.number("factor", NAN);
+      s.gate.energy_reference = er.str("reference", "");
+      er.check_unknown({"max", "factor", "reference"});
+      if (r.get("energy") && !s.gate.energy_enabled())
+        er.fail("max", "or gate.energy.factor is required (a bound, or a factor over a reference variant)");
+      if (!std::isnan(s.gate.energy_max) && !(s.gate.energy_max > 0)) er.fail("max", "must be > 0");
+      if (!std::isnan(s.gate.energy_factor)) {
+        if (!(s.gate.energy_factor >= 1)) er.fail("factor", "must be >= 1 (a variant at most factor x the reference's error)");
+        const bool known = std::any_of(s.variants.begin(), s.variants.end(),
+                                       [&](const VariantSpec& v) { return v.name == s.gate.energy_reference; });
+        if (!known) er.fail("reference", "= \"" + s.gate.energy_reference + "\" must name one of the [[variants]]");
+      } else if (!s.gate.energy_reference.empty()) {
+        er.fail("reference", "needs gate.energy.factor");
+      }
+    }
+    r.check_unknown({"quantity", "axis", "revolutions", "low", "high", "dt_consistency", "energy"});
     if (!(s.gate.low < s.gate.high)) r.fail("low", "must be below gate.high");
     bool fitted = false;
     for (const auto& f : s.fits) fitted = fitted || (f.quantity == s.gate.quantity && f.axis == s.gate.axis);

@@ -9,9 +9,20 @@
 //                      or "fixed" (fixed grid). M refines the loop inside one simulation (ring 0
 //                      sub-sampled); dt and N each make one case per value.
 //   [[variants]]       name, set (overrides), expect = "pass" | "fail" | "any" (gate verdict)
-//   [[fits]]           quantity, axis, order (a number, or "integrator" for the order of the
-//                      case's integrator), tolerance, window_tolerance, floor
-//   [gate]             quantity, axis, revolutions, low, high: the two-sided order gate
+//   [[fits]]           quantity, axis, order (a number, or "integrator": the order expected of
+//                      the case's integrator for that quantity, expected_order() below, with
+//                      its reason), reason (why that order, for a number), tolerance,
+//                      window_tolerance, floor, limit = "zero" | "none" (the error must vanish
+//                      as h -> 0: the limit test of convergence.hpp; default "zero" for
+//                      circulation on M, "none" otherwise), defect_k (k of that test, 3)
+//   [gate]             quantity, axis, revolutions, low, high: the two-sided order gate; with
+//                      a zero limit also the defect test (check "defect"); optional
+//                      dt_consistency = true (needs a dt axis: the e_inf of every dt must agree,
+//                      check "dt-consistency"); optional [gate.energy] with max (bound on the
+//                      largest |H - H(0)| / available energy at the gate time, every step) and/or
+//                      factor + reference (at most factor x that of variant `reference`), check
+//                      "energy". A variant passes only if every check passes; each verdict names
+//                      the checks that failed.
 //   [smoke]            set (extra overrides) and replacement axis values, e.g. M = [...],
 //                      for the smoke size that runs in the test suite
 //   [work_precision]   timing_revolutions: with both an M and an N axis, one extra "timing"
@@ -60,13 +71,37 @@ struct FitSpec {
   double tolerance = 0.2;        // expected +- tolerance is "as expected"
   double window_tolerance = 0.2; // asymptotic window (convergence.hpp)
   double floor = 1e-13;          // round-off floor of |error|
+  std::string reason;            // why `order` (printed beside it)
+  bool zero_limit = false;       // limit = "zero"
+  double defect_k = 3;           // k of the limit test (convergence.hpp)
 };
+
+// The expected order of `quantity` on `axis` for an integrator (name, classical order, whether
+// symplectic), with the reason. Energy in dt: a symplectic method of order p keeps a modified
+// Hamiltonian H + O(dt^p) (backward error analysis, Hairer-Lubich-Wanner IX.8), so max |dH| is
+// O(dt^p) and bounded; RK4 on this near-linear oscillatory flow has the stability function
+// R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 with |R(iy)|^2 = 1 - y^6/72 + O(y^8): a relative energy
+// loss of y^6/72 per step, (T/dt) (omega dt)^6 / 72 over T, i.e. O(T dt^5): order 5, not 4; any
+// other non-symplectic method of order p: O(T dt^p). Anything else: the classical order.
+struct ExpectedOrder {
+  double order = NAN;
+  std::string reason;
+};
+ExpectedOrder expected_order(const std::string& quantity, const std::string& axis, const std::string& integrator,
+                             int classical_order, bool symplectic);
 
 struct GateSpec {
   bool enabled = false;
   std::string quantity = "circulation", axis = "M";
   double revolutions = 3;
   double low = 1.8, high = 2.2;
+  bool dt_consistency = false;
+  // [gate.energy]: bound on the largest relative energy error at the gate time (NaN: none), and
+  // at most energy_factor x that of the variant energy_reference (factor NaN: none).
+  double energy_max = NAN;
+  double energy_factor = NAN;
+  std::string energy_reference;
+  bool energy_enabled() const { return std::isfinite(energy_max) || std::isfinite(energy_factor); }
 };
 
 // An Eulerian reference solution (reference/) to compare the particle runs with: each case then

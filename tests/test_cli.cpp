@@ -136,12 +136,12 @@ TEST_F(Cli, TinyRunWritesAllFiles) {
   };
   bool comments = false;
   const std::string circ = read_file(out / "circulation.csv");
-  EXPECT_EQ(header_after_comments(circ, comments), "t,revolutions,ring,M,circulation,rel_error");
+  EXPECT_EQ(header_after_comments(circ, comments), "t,revolutions,ring,M,circulation,rel_error,abs_sum");
   EXPECT_TRUE(comments);
   EXPECT_NE(circ.find("# commit: "), std::string::npos);
   EXPECT_NE(circ.find("# command: "), std::string::npos);
   EXPECT_EQ(header_after_comments(read_file(out / "diagnostics.csv"), comments),
-            "t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular");
+            "t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular,energy_abs_max");
   EXPECT_TRUE(comments);
   EXPECT_EQ(header_after_comments(read_file(out / "loops.csv"), comments),
             "t,revolutions,ring,M,length,area,max_turning_deg,max_segment_dx");
