@@ -29,7 +29,7 @@ Series series_of(const std::string& axis, const std::vector<double>& values,
   s.axis = axis;
   s.t_revolutions = t_rev;
   s.p_expected = 2;
-  for (std::size_t i = 0; i < values.size(); ++i) s.points.push_back({values[i], errors[i], {}});
+  for (std::size_t i = 0; i < values.size(); ++i) { Point p; p.value = values[i]; p.error = errors[i]; s.points.push_back(p); }
   return s;
 }
 
@@ -328,7 +328,11 @@ TEST(Convergence, WithinIsTwoSided) {
   EXPECT_FALSE(within(f, 1.8, 2.2));
   f.ci_low = 1.9;
   f.ci_high = 2.1;
+  f.n_used = 4;  // 2 degrees of freedom
   EXPECT_TRUE(within(f, 1.8, 2.2));
+  f.n_used = 3;  // 1 degree of freedom: a CI from t_{0.975,1} is not judged
+  EXPECT_FALSE(within(f, 1.8, 2.2));
+  f.n_used = 4;
   f.status = FitStatus::not_asymptotic;
   EXPECT_FALSE(within(f, 1.8, 2.2));
 }
@@ -350,7 +354,7 @@ TEST(Convergence, TableKeysAndProvenance) {
   EXPECT_EQ(t.find("energy", "dt", kNaN), nullptr);
   ASSERT_NE(t.find("circulation", "M", 6), nullptr);
   EXPECT_EQ(t.find("circulation", "M", 15), nullptr);
-  t.find("circulation", "M", 6)->points.push_back({6400, 1.0 / (6400.0 * 6400.0), {}});
+  t.find("circulation", "M", 6)->points.push_back({6400, 1.0 / (6400.0 * 6400.0), {}, kNaN, ""});
   EXPECT_EQ(t.analyze()[1].fit.n_used, 7u);
 
   t.set_provenance("command", "kelvin study");
@@ -422,15 +426,16 @@ TEST(Convergence, FitsCsvFormat) {
   const std::vector<std::string> lines = data_lines(csv);
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_EQ(lines[0],
-            "quantity,axis,t_revolutions,order,stderr,ci_low,ci_high,r2,n_used,n_dropped,status");
+            "quantity,axis,t_revolutions,order,stderr,ci_low,ci_high,r2,n_used,n_dropped,status,"
+            "judgement,floor_value,floor_level,e_inf,e_inf_u,e_inf_roundoff,e_inf_bound,e_inf_p,e_inf_fitted,limit");
   const std::vector<std::string> good = split_csv(lines[1]);
-  ASSERT_EQ(good.size(), 11u);
+  ASSERT_EQ(good.size(), 21u);
   EXPECT_NEAR(std::stod(good[3]), 2.0, 1e-12);
   EXPECT_EQ(good[8], "5");
   EXPECT_EQ(good[9], "1");
   EXPECT_EQ(good[10], "asymptotic");
   const std::vector<std::string> bad = split_csv(lines[2]);
-  ASSERT_EQ(bad.size(), 11u);
+  ASSERT_EQ(bad.size(), 21u);
   EXPECT_EQ(bad[0], "circulation");
   EXPECT_EQ(bad[2], "15");
   for (int i = 3; i <= 7; ++i) EXPECT_EQ(bad[i], "") << "field " << i << " of " << lines[2];
@@ -500,4 +505,117 @@ TEST(Convergence, JsonRoundTrips) {
   EXPECT_TRUE(energy["t_revolutions"].is_null());
   // The dump of the parsed document equals the original (nothing lost in the round trip).
   EXPECT_EQ(nlohmann::ordered_json::parse(text).dump(2) + "\n", text);
+}
+
+// ---- The limit test, the floor, exclusions, judgement ----------------------------------------
+
+namespace {
+// e_M = D + C h^2 + D' h^4 on the smoke levels, with C and D' of the measured correct series
+// (reference case, T = 3: e_100 = -3.1e-4; R(1600) - R(800) = 6.5e-10 = 60 D' h^4 at M = 1600).
+Series defect_series(double D) {
+  const std::vector<double> M = {100, 200, 400, 800, 1600};
+  std::vector<double> e;
+  for (double m : M) e.push_back(D - 3.1 / (m * m) + 72 / (m * m * m * m));
+  Series s = series_of("M", M, e);
+  s.p_expected = 2;
+  s.zero_limit = true;
+  for (auto& p : s.points) p.round_off = 1e-12;
+  return s;
+}
+}  // namespace
+
+TEST(Convergence, LimitTestPassesACleanSeries) {
+  const SeriesAnalysis a = analyze(defect_series(0));
+  EXPECT_EQ(a.limit.status, LimitStatus::consistent) << a.limit.note;
+  EXPECT_EQ(a.limit.p_source, "expected");
+  // R = -4 D' h^4 and u = 60 D' h^4 for the clean series (convergence.hpp).
+  const double h4 = std::pow(1.0 / 1600, 4);
+  EXPECT_NEAR(a.limit.e_inf, -4 * 72 * h4, 1e-3 * 4 * 72 * h4 + 1e-18);
+  EXPECT_NEAR(a.limit.u, 60 * 72 * h4, 1e-2 * 60 * 72 * h4);
+  EXPECT_TRUE(within(a.fit, 1.8, 2.2));
+}
+
+TEST(Convergence, LimitTestCatchesADefectTheOrderFitMisses) {
+  // A defect of 5e-8: the order fit still passes [1.8, 2.2]; the limit test does not.
+  const SeriesAnalysis a = analyze(defect_series(5e-8));
+  std::printf("[measured] D = 5e-8: %s, order %.4f CI [%.4f, %.4f]; %s\n", std::string(to_string(a.fit.status)).c_str(),
+              a.fit.order, a.fit.ci_low, a.fit.ci_high, a.limit.note.c_str());
+  EXPECT_TRUE(within(a.fit, 1.8, 2.2)) << "the synthetic defect no longer fools the order fit";
+  EXPECT_EQ(a.limit.status, LimitStatus::defect) << a.limit.note;
+  EXPECT_NEAR(a.limit.e_inf, 5e-8, 1e-10);
+  // The fitted order is bent by the defect; extrapolating with it misses part of D.
+  ASSERT_TRUE(std::isfinite(a.limit.e_inf_fitted));
+  EXPECT_GT(std::abs(a.limit.e_inf_fitted - 5e-8), 10 * std::abs(a.limit.e_inf - 5e-8));
+  // Smallest flagged defect at the smoke size: a few u.
+  double smallest = NAN;
+  for (double D = 1e-11; D < 1e-6; D *= 1.25)
+    if (analyze(defect_series(D)).limit.status == LimitStatus::defect) {
+      smallest = D;
+      break;
+    }
+  std::printf("[measured] smallest synthetic defect flagged on M = 100..1600: %.3g\n", smallest);
+  EXPECT_LT(smallest, 1e-8);
+  EXPECT_GT(smallest, a.limit.u);  // never below the uncertainty: no false alarm on a clean tail
+}
+
+TEST(Convergence, LimitTestNeedsThreeLevelsAndARoundOffBound) {
+  Series s = defect_series(0);
+  s.points.resize(2);
+  EXPECT_EQ(analyze(s).limit.status, LimitStatus::not_tested);
+  Series t = defect_series(0);
+  for (auto& p : t.points) p.round_off = kNaN;
+  const SeriesAnalysis a = analyze(t);
+  EXPECT_EQ(a.limit.status, LimitStatus::not_tested);
+  EXPECT_NE(a.limit.note.find("round-off"), std::string::npos) << a.limit.note;
+  Series u = defect_series(1e-6);
+  u.zero_limit = false;
+  EXPECT_EQ(analyze(u).limit.status, LimitStatus::not_tested);
+  // A round-off bound as large as the defect hides it: b enters the bound.
+  Series v = defect_series(5e-8);
+  for (auto& p : v.points) p.round_off = 1e-7;
+  EXPECT_EQ(analyze(v).limit.status, LimitStatus::consistent);
+}
+
+TEST(Convergence, FloorIsReportedWithItsValueAndLevel) {
+  // pv-ppc's Lagrangian PV drift at N = 64, 128, 256 (reports of 4a897fd).
+  const SeriesAnalysis a = analyze(series_of("N", {64, 128, 256}, {4.361e-3, 4.070e-3, 4.066e-3}));
+  EXPECT_EQ(a.fit.status, FitStatus::floor) << a.fit.note;
+  EXPECT_DOUBLE_EQ(a.fit.floor_value, 4.066e-3);
+  EXPECT_EQ(a.fit.floor_level, 64);
+  EXPECT_TRUE(std::isnan(a.fit.order));
+  // Not a floor: a clean power law, and a very slow one (order 0.1: differences shrink by 1.07).
+  EXPECT_EQ(analyze(series_of("N", {64, 128, 256}, power_law("N", {64, 128, 256}, 1, 2))).fit.status,
+            FitStatus::asymptotic);
+  EXPECT_NE(analyze(series_of("N", {64, 128, 256, 512}, power_law("N", {64, 128, 256, 512}, 1, 0.1))).fit.status,
+            FitStatus::floor);
+  // A defect-dominated circulation series is a floor too (the controls at T = 3).
+  EXPECT_EQ(analyze(defect_series(5e-4)).fit.status, FitStatus::floor);
+}
+
+TEST(Convergence, ExcludedPointsAreDroppedWithTheirReason) {
+  Series s = series_of("N", {32, 64, 128, 256, 512}, power_law("N", {32, 64, 128, 256, 512}, 1, 2));
+  s.points.back().excluded = "disordered at t = 2 revolutions";
+  s.points.back().error = 0.5;  // what a broken-down run gives: must not bend the fit
+  const SeriesAnalysis a = analyze(s);
+  ASSERT_EQ(a.fit.status, FitStatus::asymptotic) << a.fit.note;
+  EXPECT_NEAR(a.fit.order, 2, 1e-12);
+  EXPECT_EQ(a.points.back().drop_reason, "excluded: disordered at t = 2 revolutions");
+  EXPECT_EQ(a.points.back().drop_reason.find("pre-asymptotic"), std::string::npos);
+  for (auto& p : s.points) p.excluded = "disordered at t = 2 revolutions";
+  const SeriesAnalysis b = analyze(s);
+  EXPECT_EQ(b.fit.status, FitStatus::excluded);
+  EXPECT_EQ(b.fit.note, "disordered at t = 2 revolutions");
+}
+
+TEST(Convergence, ThreePointFitsAreNotJudged) {
+  Series s = series_of("dt", {0.04, 0.02, 0.01}, {1e-3, 2.4e-4, 6.3e-5});
+  s.p_expected = 2;
+  s.p_tolerance = 0.3;
+  const SeriesAnalysis a = analyze(s);
+  ASSERT_EQ(a.fit.status, FitStatus::asymptotic);
+  EXPECT_FALSE(a.within_expected);
+  EXPECT_EQ(a.judgement, "not judged: 1 degree of freedom (3 points)");
+  EXPECT_NE(format_markdown([&] { ConvergenceTable t; t.add(s); return t; }()).find("not judged"), std::string::npos);
+  s.points.push_back({0.005, 1.6e-5, {}, kNaN, ""});
+  EXPECT_EQ(analyze(s).judgement, "within");
 }
