@@ -11,6 +11,8 @@
 #include "solver/provenance.hpp"
 #include "studies/study_runner.hpp"
 #include "studies/study_spec.hpp"
+#include "solver/loops.hpp"
+#include <cmath>
 
 using namespace kelvin::study;
 using kelvin::testing::read_file;
@@ -87,6 +89,100 @@ TEST_F(Study, BadStudyFilesNameTheProblem) {
   };
   for (const auto& b : bad) expect_study_error(study(b.body), b.fragments);
   expect_study_error(dir_ / "missing.toml", {"no such study file"});
+  // The keys of the limit test, the dt-consistency and the energy checks.
+  const std::string m_axis = "[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n";
+  const std::string gate = "[gate]\nquantity = \"circulation\"\naxis = \"M\"\n";
+  const Bad more[] = {
+      {m_axis + fit + "limit = \"sometimes\"\n", {"fits[0].limit", "\"zero\" or \"none\""}},
+      {"[[axes]]\nname = \"dt\"\nvalues = [0.04, 0.02, 0.01]\n" + fit_n.substr(0, 0) +
+           "[[fits]]\nquantity = \"energy\"\naxis = \"dt\"\nlimit = \"zero\"\n",
+       {"fits[0].limit", "only circulation on axis M"}},
+      {m_axis + fit + "defect_k = 0\n", {"fits[0].defect_k", "must be > 0"}},
+      {m_axis + fit + "order = \"integrator\"\nreason = \"because\"\n", {"fits[0].reason"}},
+      {m_axis + fit + gate + "dt_consistency = true\n", {"gate.dt_consistency", "needs a dt axis"}},
+      {m_axis + fit + gate + "[gate.energy]\n", {"gate.energy.max", "is required"}},
+      {m_axis + fit + gate + "[gate.energy]\nfactor = 4\nreference = \"nope\"\n", {"gate.energy.reference", "[[variants]]"}},
+      {m_axis + fit + gate + "[gate.energy]\nfactor = 0.5\nreference = \"\"\n", {"gate.energy.factor", ">= 1"}},
+      {m_axis + fit + gate + "[gate.energy]\nmax = -1\n", {"gate.energy.max", "> 0"}},
+      {m_axis + fit + gate + "[gate.energy]\nmax = 1\nbound = 2\n", {"unknown key gate.energy.bound"}},
+  };
+  for (const auto& b : more) expect_study_error(study(b.body), b.fragments);
+}
+
+TEST(StudySpec, ExpectedOrdersCarryTheirReason) {
+  const ExpectedOrder rk4 = expected_order("energy", "dt", "rk4", 4, false);
+  EXPECT_EQ(rk4.order, 5);
+  EXPECT_NE(rk4.reason.find("y^6/72"), std::string::npos) << rk4.reason;
+  const ExpectedOrder strang = expected_order("energy", "dt", "strang", 2, true);
+  EXPECT_EQ(strang.order, 2);
+  EXPECT_NE(strang.reason.find("symplectic"), std::string::npos) << strang.reason;
+  EXPECT_EQ(expected_order("energy", "dt", "euler", 1, false).order, 1);
+  EXPECT_EQ(expected_order("circulation", "dt", "rk4", 4, false).order, 4);
+  // The shipped energy study now expects 5 of RK4 (its fitted 4.99-5.05 were "not within" 4).
+  const StudySpec spec = load_study(fs::path(KELVIN_SOURCE_DIR) / "studies" / "energy.toml");
+  EXPECT_TRUE(spec.fits.front().order_from_integrator);
+  // Every shipped study file still loads, at both sizes.
+  for (const char* n : {"circulation", "controls", "energy", "pv", "pv-ppc", "resolution", "schemes"})
+    for (const char* size : {"report", "smoke"})
+      EXPECT_NO_THROW(load_study(fs::path(KELVIN_SOURCE_DIR) / "studies" / (std::string(n) + ".toml"), size)) << n;
+}
+
+TEST(StudySpec, RoundOffBoundHoldsForARealLoop) {
+  // A unit circle of M tracers with a rough velocity field: the double sum against a long double
+  // one is inside gamma_{2M+4} S (the first term of circulation_round_off).
+  kelvin::RingSpec rs;
+  rs.M = 1600;
+  rs.radius = 1;
+  kelvin::Tracers t = kelvin::make_tracers({rs});
+  for (std::size_t k = 0; k < t.p.size(); ++k) {
+    t.p.u[k] = std::sin(7.0 * k) * 3;
+    t.p.v[k] = std::cos(3.0 * k) * 2;
+  }
+  const double f0 = 2 * M_PI;
+  const kelvin::CirculationSum cs = kelvin::circulation_sum(t, t.rings[0], rs.M, f0);
+  long double ref = 0;
+  for (std::size_t m = 0; m < rs.M; ++m) {
+    const std::size_t ip = (m + 1) % rs.M, im = (m + rs.M - 1) % rs.M;
+    const long double ax = (long double)t.p.u[m] - 0.5L * f0 * t.p.y[m], ay = (long double)t.p.v[m] + 0.5L * f0 * t.p.x[m];
+    ref += ax * ((long double)t.p.x[ip] - t.p.x[im]) + ay * ((long double)t.p.y[ip] - t.p.y[im]);
+  }
+  ref *= 0.5L;
+  const double err = std::abs((double)(cs.value - ref));
+  const double b = circulation_round_off(rs.M, cs.abs_sum, 0, cs.value, 0) * std::abs(cs.value);
+  std::printf("[measured] M = 1600: |C - C_ref| = %.3g, bound %.3g, S/|C| = %.3g\n", err, b, cs.abs_sum / std::abs(cs.value));
+  EXPECT_LE(err, b);
+  EXPECT_GT(cs.abs_sum, std::abs(cs.value));
+  EXPECT_DOUBLE_EQ(cs.value, kelvin::circulation(t, t.rings[0], rs.M, f0));
+  // The step term: 4 n eps S / |C0|.
+  EXPECT_NEAR(circulation_round_off(100, 1, 0, 1, 1000) - circulation_round_off(100, 1, 0, 1, 0), 4000 * 0x1p-53, 1e-25);
+}
+
+TEST_F(Study, DtConsistencyComparesTheLimitAcrossDt) {
+  const fs::path f = study(k_good + "[gate]\nquantity = \"circulation\"\naxis = \"M\"\nrevolutions = 0.02\ndt_consistency = true\n");
+  const StudySpec spec = load_study(f);
+  const auto cases = expand_cases(spec);
+  const kelvin::Provenance prov = kelvin::collect_provenance({"kelvin-tests"});
+  std::vector<CaseRecord> recs;
+  for (const auto& c : cases) recs.push_back(run_or_load_case(c, dir_ / "work", prov));
+  auto dt_check = [](const GateVerdict& g) {
+    for (const auto& c : g.checks)
+      if (c.name == "dt-consistency") return c;
+    return GateCheck{};
+  };
+  const StudyResult clean = merge_study(spec, cases, recs, prov);
+  ASSERT_EQ(clean.gate.size(), 2u);
+  const GateCheck c0 = dt_check(clean.gate[0]);
+  EXPECT_EQ(c0.name, "dt-consistency") << clean.gate[0].detail;
+  std::printf("[measured] tiny case, clean: %s\n", c0.detail.c_str());
+  // A time-integration defect: e_M shifted by 1e-3 at one dt only.
+  for (auto& r : recs)
+    if (r.variant == "strang" && r.dt < 0.015)
+      for (auto& c : r.circulation)
+        if (c.t > 0) c.rel_error += 1e-3;
+  const StudyResult broken = merge_study(spec, cases, recs, prov);
+  const GateCheck c1 = dt_check(broken.gate[0]);
+  EXPECT_FALSE(c1.passed) << c1.detail;
+  EXPECT_NE(broken.gate[0].failed_checks().find("dt-consistency"), std::string::npos);
 }
 
 TEST_F(Study, BadOverrideInAVariantFailsBeforeAnythingRuns) {
