@@ -12,6 +12,7 @@
 #include "studies/study_runner.hpp"
 #include "studies/study_spec.hpp"
 #include "solver/loops.hpp"
+#include "solver/config_io.hpp"
 #include <cmath>
 
 using namespace kelvin::study;
@@ -335,4 +336,30 @@ TEST_F(Study, WorkPrecisionAddsATimingCasePerNAndM) {
                      {"[work_precision] needs both an M and an N axis"});
   expect_study_error(study(axes + "[work_precision]\ntiming_revolutions = 0\n"), {"work_precision.timing_revolutions", "> 0"});
   expect_study_error(study(axes + "[work_precision]\ntiming = 1\n"), {"unknown key work_precision.timing"});
+}
+
+TEST(StudySpec, MomentumGrowthMarksACaseDisordered) {
+  // A record whose momentum grows past kDisorderMomentum at t = 4.1 (of the diagnostics rows):
+  // disordered from there, and its points at later output times are excluded from fits.
+  kelvin::RunRecord rec;
+  rec.config = kelvin::load_config(fs::path(KELVIN_SOURCE_DIR) / "studies" / "two_vortex.toml",
+                                   {"output.revolutions=[1, 3]", "rings=[]"});
+  for (int i = 0; i <= 60; ++i) {
+    kelvin::DiagRow d;
+    d.t = 0.1 * i;
+    d.mass = 1;
+    d.kinetic = 0.5;  // sqrt(2 m K) = 1
+    d.px = i >= 41 ? 1e-9 : 1e-15;
+    rec.diagnostics.push_back(d);
+  }
+  CaseSpec c;
+  c.label = "N=512";
+  const CaseRecord r = make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"}));
+  EXPECT_DOUBLE_EQ(r.disordered_at, 0.1 * 41);
+  ASSERT_EQ(r.metrics.size(), 2u);
+  EXPECT_LT(r.metrics[0].values.at("momentum_growth"), kDisorderMomentum);
+  EXPECT_GT(r.metrics[1].values.at("momentum_growth"), kDisorderMomentum);
+  // Below the threshold everywhere: ordered.
+  for (auto& d : rec.diagnostics) d.px = 5e-14;
+  EXPECT_TRUE(std::isnan(make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"})).disordered_at));
 }
