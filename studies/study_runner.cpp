@@ -5,7 +5,6 @@
 #include <gsl/gsl_fit.h>
 
 #include <algorithm>
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "solver/hash.hpp"
 #include "solver/threads.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/config_io.hpp"
@@ -25,20 +25,6 @@
 namespace kelvin::study {
 
 namespace {
-
-std::string hex64(std::uint64_t h) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016" PRIx64, h);
-  return buf;
-}
-
-std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 1469598103934665603ULL) {
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 std::string num(const char* f, double v) {
   if (!std::isfinite(v)) return "";
@@ -63,9 +49,7 @@ double slope(const std::vector<double>& x, const std::vector<double>& y) {
 
 }  // namespace
 
-// One implementation for records and checkpoints. Before, this hashed /proc/self/exe itself with
-// FNV-1a but the offset basis 1469598103934665603 (a digit short of 14695981039346656037): records
-// written then carry another binary hash and are recomputed once, as after any rebuild.
+// One implementation for records and checkpoints (the standard FNV-1a of solver/hash.hpp).
 const std::string& binary_hash() { return kelvin::executable_hash(); }
 
 std::map<std::string, double> reference_errors(const Snapshot& s, const reference::ReferenceSet& ref) {
@@ -448,7 +432,7 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
   table.set_title(spec.title);
   table.set_provenance("command", prov.command_line);
   table.set_provenance("study", spec.file.string() + " (size " + spec.size + ")");
-  table.set_provenance("study_hash", hex64(fnv1a(all_hashes)));
+  table.set_provenance("study_hash", kelvin::hex64(kelvin::fnv1a64(all_hashes)));
   table.set_provenance("cases", std::to_string(cases.size()));
   table.set_provenance("commit", prov.commit);
   table.set_provenance("compiler", prov.compiler);
