@@ -34,6 +34,7 @@ template <class A> void fields(A& a, Particles& p);
 template <class A> void fields(A& a, Ring& r);
 template <class A> void fields(A& a, Tracers& t);
 template <class A> void fields(A& a, DiagRow& d);
+template <class A> void fields(A& a, NoiseRow& n);
 template <class A> void fields(A& a, CirculationRow& c);
 template <class A> void fields(A& a, LoopRow& l);
 template <class A> void fields(A& a, LoopPv& l);
@@ -142,6 +143,9 @@ template <class A> void fields(A& a, DiagRow& d) {
   a(d.t); a(d.mass); a(d.kinetic); a(d.potential); a(d.energy); a(d.energy_rel_error); a(d.px); a(d.py); a(d.angular);
   a(d.energy_abs_max);
 }
+template <class A> void fields(A& a, NoiseRow& n) {
+  a(n.t); a(n.noise_energy); a(n.kinetic);
+}
 template <class A> void fields(A& a, CirculationRow& c) {
   a(c.t); a(c.ring); a(c.M); a(c.circulation); a(c.rel_error); a(c.abs_sum);
 }
@@ -187,7 +191,7 @@ template <class A> void state_fields(A& a, RunState& s) {
   RunRecord& r = s.record;
   a(r.available_energy); a(r.max_energy_rel_error); a(r.resolution_length);
   a(r.n_particles); a(r.n_tracers); a(r.steps);
-  a(r.diagnostics); a(r.circulation); a(r.loops); a(r.pv); a(r.snapshots);
+  a(r.diagnostics); a(r.circulation); a(r.loops); a(r.pv); a(r.snapshots); a(r.noise);
 }
 
 // "/time/dt" -> "time.dt", "/rings/0/M" -> "rings[0].M"

@@ -1,6 +1,7 @@
 #include "solver/diagnostics.hpp"
 
 #include <cmath>
+#include <vector>
 
 namespace kelvin {
 
@@ -24,6 +25,18 @@ Conserved conserved_quantities(const Physics& phys, const Model& model, const Pa
 
 double available_energy(const Physics& phys, double energy, double mass) {
   return energy - phys.c0 * mass * mass / (2 * phys.L * phys.L);
+}
+
+double particle_noise_energy(const Particles& p, MeanVelocity& ubar) {
+  ubar.update(p);
+  std::vector<double> ub(p.size()), vb(p.size());
+  ubar.evaluate(p.x, p.y, ub, vb);
+  double e = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const double du = p.u[k] - ub[k], dv = p.v[k] - vb[k];
+    e += 0.5 * p.m[k] * (du * du + dv * dv);
+  }
+  return e;
 }
 
 }  // namespace kelvin

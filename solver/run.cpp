@@ -156,6 +156,13 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
         std::max(rec.max_energy_rel_error, std::abs((q.energy - q0.energy) / rec.available_energy));
   };
   diag_row(0.0);
+  // Particle-noise energy at output times, on the method's own grid (HPM only, see run.hpp).
+  std::optional<MeanVelocity> ubar;
+  if (cfg.method == MethodKind::hpm && ph.periodic) ubar.emplace(ph, cfg.hpm.grid);
+  auto noise_row = [&](double t) {
+    if (ubar) rec.noise.push_back({t, particle_noise_energy(p, *ubar), rec.diagnostics.back().kinetic});
+  };
+  noise_row(0.0);
   std::vector<std::vector<double>>& C0 = st.circulation0;
   sample_loops(cfg, tr, 0.0, rec.resolution_length, nullptr, rec, &C0);
   // Snapshots reuse the PV machinery on their own (finer) plotting grid.
@@ -247,6 +254,7 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
       if (step % cfg.diagnostics_every == 0 || is_out) diag_row(t);
       else track_energy();
       if (is_out) {
+        noise_row(t);  // after diag_row(t): its kinetic energy is that of time t
         sample_loops(cfg, tr, t, rec.resolution_length, &C0, rec, nullptr);
         if (pv) rec.pv.push_back(pv->sample(t, p, tr));
         if (snap) take_snapshot(t);

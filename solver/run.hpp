@@ -47,6 +47,15 @@ struct LoopRow {
   double max_segment_dx = 0;   // longest segment / the model's resolution length
 };
 
+// Particle-noise energy at one output time (solver/diagnostics.hpp particle_noise_energy):
+// E_noise = sum_k m_k |u_k - u-bar(X_k)|^2 / 2 with u-bar of paper eq. 3.4 on the HPM grid, and
+// the kinetic energy sum_k m_k |u_k|^2 / 2 at the same time.
+struct NoiseRow {
+  double t = 0;
+  double noise_energy = 0;
+  double kinetic = 0;
+};
+
 struct RunRecord {
   RunConfig config;
   std::vector<DiagRow> diagnostics;        // every diagnostics_every steps, plus t = 0 and the end
@@ -54,6 +63,10 @@ struct RunRecord {
   std::vector<LoopRow> loops;              // t = 0 and every output time
   std::vector<PvSample> pv;                // t = 0 and every output time (when cfg.pv)
   std::vector<Snapshot> snapshots;         // at cfg.snapshot_times
+  // t = 0 and every output time, HPM only. Empty for SPH: its model evaluates the depth sum of
+  // eq. 3.2 at points but not the momentum sum of eq. 3.4 (that needs the SPH neighbour search
+  // inside the model); see noise_not_computed.
+  std::vector<NoiseRow> noise;
   double available_energy = 0;             // H(0) - c0 (sum m)^2 / (2 L^2)
   double max_energy_rel_error = 0;         // max over every step of |H(t) - H(0)| / available
   double resolution_length = 0;

@@ -159,6 +159,18 @@ nlohmann::json summary_json(const RunRecord& rec, const Provenance& prov) {
   };
   const StabilityBound sb = stability_bound(rec.config);
   j["stability"] = {{"omega_max", sb.omega_max}, {"dt_max", sb.dt_max}, {"detail", sb.detail}};
+  if (rec.noise.empty()) {
+    j["particle_noise"] = rec.config.method == MethodKind::hpm
+                              ? "not computed: free space (the B-spline grid of u-bar is periodic)"
+                              : "not computed for SPH: the model evaluates the depth sum (3.2) at points but "
+                                "not the momentum sum of (3.4)";
+  } else {
+    auto noise = nlohmann::json::array();
+    for (const auto& n : rec.noise)
+      noise.push_back({{"t", n.t}, {"revolutions", revolutions_of(ph, n.t)}, {"noise_energy", n.noise_energy},
+                       {"kinetic", n.kinetic}, {"relative", n.noise_energy / n.kinetic}});
+    j["particle_noise"] = std::move(noise);
+  }
   if (!rec.pv.empty()) {
     auto pv = nlohmann::json::array();
     for (const auto& p : rec.pv) {

@@ -39,7 +39,10 @@ RunOutputs render_run_outputs(const RunRecord& rec, const Provenance& prov);
 // max_energy_rel_error, e_M (one object per ring, M and output time t > 0:
 // {t, revolutions, ring, M, circulation, circulation0, rel_error}), n_particles, n_tracers,
 // steps, wall_seconds, steps_per_second, resolution_length, negative_controls, complete /
-// failure / signal (a run stopped early is marked incomplete), stability. NaN -> null.
+// failure / signal (a run stopped early is marked incomplete), stability, particle_noise (t = 0
+// and every output time: {t, revolutions, noise_energy, kinetic, relative = noise_energy /
+// kinetic}, E_noise of solver/diagnostics.hpp; for SPH and free space a string saying why it
+// is not computed). NaN -> null.
 nlohmann::json summary_json(const RunRecord& rec, const Provenance& prov);
 
 // Render, then create `dir` if absent, then write the four files atomically. On failure no

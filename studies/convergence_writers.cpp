@@ -526,10 +526,12 @@ std::string format_plot_data(const ConvergenceTable& table) {
     out += "# index " + std::to_string(i) + ": " + quantity_label(a.series) + " axis " + a.series.axis +
            " T = " + g17(a.series.t_revolutions) + " revolutions; order " + g17(a.fit.order) + " (" +
            std::string(to_string(a.fit.status)) + ")\n";
-    out += "# value h error abs_error used local_order\n";
+    for (const AnalyzedPoint& p : a.points)
+      if (!p.excluded.empty()) out += "# excluded " + g17(p.value) + ": " + p.excluded + "\n";
+    out += "# value h error abs_error used local_order excluded\n";
     for (const AnalyzedPoint& p : a.points)
       out += g17(p.value) + " " + g17(p.h) + " " + g17(p.error) + " " + g17(std::abs(p.error)) + " " +
-             (p.used ? "1" : "0") + " " + g17(p.local_order) + "\n";
+             (p.used ? "1" : "0") + " " + g17(p.local_order) + " " + (p.excluded.empty() ? "0" : "1") + "\n";
   }
   return out;
 }

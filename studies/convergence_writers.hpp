@@ -63,8 +63,11 @@ nlohmann::ordered_json to_json(const ConvergenceTable& table);
 std::string format_json(const ConvergenceTable& table);  // to_json(table).dump(2) + '\n'
 
 // Plot data for gnuplot: one block per series (select it with `index i`), blocks separated by
-// two blank lines, each row `value h error abs_error used local_order` (used: 1 in the fit,
-// 0 dropped), preceded by comment lines naming the series and its fit. plot_index lists one
+// two blank lines, each row `value h error abs_error used local_order excluded` (used: 1 in the
+// fit, 0 dropped; excluded: 1 when the point was excluded before the analysis, e.g. a disordered
+// run, which figures draw with their own symbol, never as a fitted or merely dropped point),
+// preceded by comment lines naming the series and its fit, and one `# excluded VALUE: REASON`
+// line per excluded point (e.g. "# excluded 512: disordered at t = 2.5 revolutions (...)"). plot_index lists one
 // line per series: `i quantity axis t_revolutions variant order log_constant status`, where
 // the fit line is |e| = exp(log_constant) h^order (nan when not asymptotic); the variant is
 // quoted. Provenance lines come first in both.

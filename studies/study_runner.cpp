@@ -117,7 +117,24 @@ CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Prove
     for (std::size_t i = 0; i < rec.diagnostics.size(); ++i) {
       const auto& d = rec.diagnostics[i];
       momentum_growth[i] = scale > 0 ? std::hypot(d.px - d0.px, d.py - d0.py) / scale : NAN;
-      if (std::isnan(r.disordered_at) && momentum_growth[i] > kDisorderMomentum) r.disordered_at = d.t;
+      if (std::isnan(r.disordered_at) && momentum_growth[i] > kDisorderMomentum) {
+        r.disordered_at = d.t;
+        r.disorder_cause = "momentum growth > " + num("%g", kDisorderMomentum);
+      }
+    }
+  }
+  // Second indicator: the particle-noise growth at the output times (HPM only), whichever of the
+  // two fires first (study_runner.hpp).
+  double noise0 = NAN;
+  for (const auto& n : rec.noise)
+    if (n.t == 0 && n.kinetic > 0) noise0 = n.noise_energy / n.kinetic;
+  auto noise_growth_at = [&](const NoiseRow& n) { return n.kinetic > 0 ? n.noise_energy / n.kinetic / noise0 : NAN; };
+  for (const auto& n : rec.noise) {
+    const double g = noise_growth_at(n);
+    if (std::isfinite(g)) r.noise_growth_max = std::isnan(r.noise_growth_max) ? g : std::max(r.noise_growth_max, g);
+    if (g > kDisorderNoiseGrowth && !(r.disordered_at <= n.t)) {
+      r.disordered_at = n.t;
+      r.disorder_cause = "particle-noise growth > " + num("%g", kDisorderNoiseGrowth);
     }
   }
   for (double t : rec.config.output_times) {
@@ -137,6 +154,13 @@ CaseRecord make_case_record(const CaseSpec& c, const RunRecord& rec, const Prove
     const LoopRow* finest = nullptr;
     for (const auto& l : rec.loops)
       if (l.ring == 0 && std::abs(l.t - t) <= 1e-9 * std::max(1.0, t) && (!finest || l.M > finest->M)) finest = &l;
+    // Particle-noise energy relative to the kinetic energy at t, and its growth since t = 0
+    // (HPM; absent for SPH, run.hpp).
+    for (const auto& n : rec.noise)
+      if (std::abs(n.t - t) <= 1e-9 * std::max(1.0, t)) {
+        m.values["noise_energy"] = n.kinetic > 0 ? n.noise_energy / n.kinetic : NAN;
+        m.values["noise_growth"] = noise_growth_at(n);
+      }
     if (finest) {
       m.values["loop_turning_deg"] = finest->max_turning * 180 / M_PI;
       m.values["loop_segment_dx"] = finest->max_segment_dx;
@@ -252,6 +276,8 @@ nlohmann::json to_json(const CaseRecord& r) {
   j["energy_drift_share"] = num_or_null(r.energy_drift_share);
   j["momentum_drift"] = num_or_null(r.momentum_drift);
   j["disordered_at"] = num_or_null(r.disordered_at);
+  j["disorder_cause"] = r.disorder_cause;
+  j["noise_growth_max"] = num_or_null(r.noise_growth_max);
   j["dt"] = num_or_null(r.dt);
   j["steps"] = r.steps;
   j["wall_seconds"] = r.wall_seconds;
@@ -292,6 +318,8 @@ CaseRecord case_record_from_json(const nlohmann::json& j) {
   r.energy_drift_share = num_from(j.at("energy_drift_share"));
   r.momentum_drift = num_from(j.at("momentum_drift"));
   r.disordered_at = j.contains("disordered_at") ? num_from(j.at("disordered_at")) : NAN;
+  r.disorder_cause = j.value("disorder_cause", std::string());
+  r.noise_growth_max = j.contains("noise_growth_max") ? num_from(j.at("noise_growth_max")) : NAN;
   r.dt = j.contains("dt") ? num_from(j.at("dt")) : NAN;
   r.steps = j.at("steps").get<long>();
   r.wall_seconds = j.at("wall_seconds").get<double>();
@@ -394,8 +422,8 @@ ExpectedOrder fit_expectation(const FitSpec& f, const CaseRecord& r) {
 // "disordered at t = 2 revolutions" when case r broke down at or before time t, else "".
 std::string disorder_at(const CaseRecord& r, double t) {
   if (!(r.disordered_at <= t * (1 + 1e-12))) return "";
-  return "disordered at t = " + num("%.4g", revolutions(r.disordered_at, r.revolution_period)) +
-         " revolutions (momentum growth > " + num("%g", kDisorderMomentum) + ")";
+  return "disordered at t = " + num("%.4g", revolutions(r.disordered_at, r.revolution_period)) + " revolutions (" +
+         (r.disorder_cause.empty() ? "momentum growth > " + num("%g", kDisorderMomentum) : r.disorder_cause) + ")";
 }
 
 std::string axes_label(const CaseRecord& r, const std::string& skip) {
@@ -659,7 +687,8 @@ namespace {
 std::string cases_csv(const StudyResult& r, const std::string& prov_lines) {
   std::string out = prov_lines;
   out += "index,label,hash,steps,wall_seconds,steps_per_second,ns_per_particle_step,n_particles,n_tracers,"
-         "max_energy_error,energy_drift_per_rev,energy_drift_share,momentum_drift,disordered_at_revolutions,disorder\n";
+         "max_energy_error,energy_drift_per_rev,energy_drift_share,momentum_drift,noise_growth_max,disordered_at_revolutions,"
+         "disorder\n";
   for (std::size_t i = 0; i < r.records.size(); ++i) {
     const auto& c = r.records[i];
     out += std::to_string(i) + "," + c.label + "," + c.hash + "," + std::to_string(c.steps) + "," +
@@ -667,7 +696,8 @@ std::string cases_csv(const StudyResult& r, const std::string& prov_lines) {
            num("%.6g", c.ns_per_particle_step) + "," + std::to_string(c.n_particles) + "," +
            std::to_string(c.n_tracers) + "," + num("%.17g", c.max_energy_error) + "," +
            num("%.17g", c.energy_drift_per_rev) + "," + num("%.17g", c.energy_drift_share) + "," +
-           num("%.17g", c.momentum_drift) + "," + num("%.17g", revolutions(c.disordered_at, c.revolution_period)) +
+           num("%.17g", c.momentum_drift) + "," + num("%.17g", c.noise_growth_max) + "," +
+           num("%.17g", revolutions(c.disordered_at, c.revolution_period)) +
            "," + (std::isnan(c.disordered_at) ? std::string("ordered") : disorder_at(c, c.disordered_at)) + "\n";
   }
   return out;
@@ -681,14 +711,14 @@ std::string md_or_dash(const char* f, double v) {
 std::string cases_md(const StudyResult& r) {
   std::string out =
       "| # | case | steps | wall [s] | steps/s | ns per point-step | max \\|dH\\|/avail | drift /rev | drift share | "
-      "momentum drift | disorder |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|:---|\n";
+      "momentum drift | noise growth | disorder |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---|\n";
   for (std::size_t i = 0; i < r.records.size(); ++i) {
     const auto& c = r.records[i];
     out += "| " + std::to_string(i) + " | " + (c.label.empty() ? "—" : c.label) + " | " + std::to_string(c.steps) +
            " | " + md_or_dash("%.2f", c.wall_seconds) + " | " + md_or_dash("%.0f", c.steps_per_second) + " | " +
            md_or_dash("%.1f", c.ns_per_particle_step) + " | " + md_or_dash("%.3e", c.max_energy_error) + " | " +
            md_or_dash("%.2e", c.energy_drift_per_rev) + " | " + md_or_dash("%.2f", c.energy_drift_share) + " | " +
-           md_or_dash("%.2e", c.momentum_drift) + " | " +
+           md_or_dash("%.2e", c.momentum_drift) + " | " + md_or_dash("%.3g", c.noise_growth_max) + " | " +
            (std::isnan(c.disordered_at) ? std::string("ordered") : "**" + disorder_at(c, c.disordered_at) + "**") +
            " |\n";
   }

@@ -48,12 +48,34 @@ namespace kelvin::study {
 // broken-down run's value at T = 3 (their geometric mean is 2.6e-11). A case is `disordered at
 // t = ...` from the first diagnostics row above it; from that time on its points are excluded
 // from every fit with that reason. Recorded beside it per output time (OutputMetrics values):
-// "momentum_growth" (max up to t), "loop_turning_deg" and "loop_segment_dx" of ring 0 at its
-// finest M (loops.csv). The loop's geometry is shown but does not trigger: a correct loop at
+// "momentum_growth" (max up to t), "noise_energy" (E_noise / K) and "noise_growth" (G, below),
+// "loop_turning_deg" and "loop_segment_dx" of ring 0 at its finest M (loops.csv). The loop's geometry is shown but does not trigger: a correct loop at
 // T = 15 turns by 115 degrees at M = 100 in an ordered flow, under-resolution of the loop that the
-// fit's window handles, not disorder of the flow. The particle-noise energy
-// sum_k m_k |u_k - u-bar(X_k)|^2 / 2 is not computed (see the report of this change).
+// fit's window handles, not disorder of the flow.
+//
+// Second indicator: the particle-noise energy E_noise = sum_k m_k |u_k - u-bar(X_k)|^2 / 2 (paper
+// eq. 3.4 on the HPM grid; solver/diagnostics.hpp particle_noise_energy) relative to the kinetic
+// energy, at every output time (RunRecord::noise), and its growth since t = 0:
+//   G(t) = (E_noise(t) / K(t)) / (E_noise(0) / K(0)).
+// E_noise(0) / K(0) is the smoothing of the field over the grid (7.3e-4 on the reference 32^2
+// grid, 7.6e-6 at N = 512^2 on 128^2), so the level alone does not separate: G does. Measured
+// (kelvin run, HPM, Strang dt = 0.01 unless named, 16 particles per cell, AVX-512 build):
+//   ordered: N = 32^2, 64^2, 128^2 up to T = 6: G <= 1.15; N = 256^2 on 64^2: 1.2 at 3, 3.7 at 6;
+//     the reference case (N = 128^2 on 32^2) 1.03 at 3, 1.51 at 10, 11.0 at 15, Strang and Yoshida
+//     alike (still rising, about x1.5 a revolution from T = 10 on); grid_gradient=spectral 1.2 at
+//     6; verlet_midpoint_coriolis (dt = 0.005) 1.03 at 3;
+//   N = 512^2 on 128^2: 1.09 at 1 rev, 1.42 at 1.5, 8.4 at 1.75, 104 at 2.0 (momentum growth
+//     1.4e-11 there), 659 at 2.25, 1.6e4 at 3;
+//   force_kernel_scale = 1.05 (a particle-scale instability, docs/method.md section 7 item 6):
+//     140 at 0.5 rev, 487 at 3, while its momentum growth stays 2.2e-13 (the start's symmetry is
+//     kept, so the momentum indicator cannot see it).
+// Threshold kDisorderNoiseGrowth = 30: the geometric mean (34) of the largest ordered value (11)
+// and the first broken-down one (104), rounded down; margins 2.7x and 3.5x. A case is disordered
+// from the first time either indicator exceeds its threshold (CaseRecord::disorder_cause names
+// which). Not computed for SPH (RunRecord::noise is empty there), where the momentum indicator
+// alone decides. Cost per output time O(N): one spread of three moments, one interpolation.
 inline constexpr double kDisorderMomentum = 1e-11;
+inline constexpr double kDisorderNoiseGrowth = 30;
 
 // Round-off bound of e_M(t) = (C_M(t) - C_M(0)) / C_M(0), from the sums of the quadrature's
 // |terms| S(t), S(0) (CirculationRow::abs_sum) and the steps taken n:
@@ -91,7 +113,9 @@ struct CaseRecord {
   double energy_drift_per_rev = 0;  // slope of the per-revolution envelope of |dH|/available
   double energy_drift_share = 0;    // slope x run length / max error: ~1 secular, ~0 bounded
   double momentum_drift = 0;        // max |P(t) - P(0)| / sqrt(2 mass kinetic(0))
-  double disordered_at = NAN;       // first time the momentum growth exceeds kDisorderMomentum; NaN: never
+  double disordered_at = NAN;       // first time an indicator exceeds its threshold (above); NaN: never
+  std::string disorder_cause;       // which: "momentum growth > 1e-11" or "particle-noise growth > 30"
+  double noise_growth_max = NAN;    // max over output times of G(t) (above); NaN: not computed (SPH)
   double dt = NAN;                  // the case's time step (round-off bound: steps to t)
   long steps = 0;
   double wall_seconds = 0, steps_per_second = 0, ns_per_particle_step = 0;

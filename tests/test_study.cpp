@@ -12,6 +12,9 @@
 #include "studies/study_runner.hpp"
 #include "studies/study_spec.hpp"
 #include "solver/loops.hpp"
+#include "solver/diagnostics.hpp"
+#include "solver/initial.hpp"
+#include "solver/run.hpp"
 #include "solver/config_io.hpp"
 #include <cmath>
 
@@ -362,4 +365,74 @@ TEST(StudySpec, MomentumGrowthMarksACaseDisordered) {
   // Below the threshold everywhere: ordered.
   for (auto& d : rec.diagnostics) d.px = 5e-14;
   EXPECT_TRUE(std::isnan(make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"})).disordered_at));
+}
+
+TEST(StudySpec, ParticleNoiseGrowthMarksACaseDisordered) {
+  // Noise rows at t = 0, 2, 6 (1 and 3 revolutions): E_noise / K grows by G = 2 at 1 revolution
+  // and by 40 > kDisorderNoiseGrowth at 3, while the momentum stays at round-off: disordered at
+  // t = 6 with the noise named as the cause; a growth of 20 everywhere is ordered.
+  kelvin::RunRecord rec;
+  rec.config = kelvin::load_config(fs::path(KELVIN_SOURCE_DIR) / "studies" / "two_vortex.toml",
+                                   {"output.revolutions=[1, 3]", "rings=[]"});
+  for (int i = 0; i <= 60; ++i) {
+    kelvin::DiagRow d;
+    d.t = 0.1 * i;
+    d.mass = 1;
+    d.kinetic = 0.5;
+    d.px = 1e-15;
+    rec.diagnostics.push_back(d);
+  }
+  rec.noise = {{0.0, 1e-4 * 0.5, 0.5}, {2.0, 2e-4 * 0.4, 0.4}, {6.0, 40e-4 * 0.5, 0.5}};
+  CaseSpec c;
+  c.label = "N=512";
+  const CaseRecord r = make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"}));
+  EXPECT_DOUBLE_EQ(r.disordered_at, 6.0);
+  EXPECT_NE(r.disorder_cause.find("particle-noise growth"), std::string::npos) << r.disorder_cause;
+  EXPECT_NEAR(r.noise_growth_max, 40, 1e-9);
+  ASSERT_EQ(r.metrics.size(), 2u);
+  EXPECT_NEAR(r.metrics[0].values.at("noise_energy"), 2e-4, 1e-15);  // relative to K at that time
+  EXPECT_NEAR(r.metrics[0].values.at("noise_growth"), 2, 1e-9);
+  EXPECT_NEAR(r.metrics[1].values.at("noise_growth"), 40, 1e-9);
+  // The record round-trips through JSON with its cause.
+  const CaseRecord back = case_record_from_json(to_json(r));
+  EXPECT_EQ(back.disorder_cause, r.disorder_cause);
+  EXPECT_DOUBLE_EQ(back.noise_growth_max, r.noise_growth_max);
+  // The momentum firing earlier wins, and names itself.
+  for (auto& d : rec.diagnostics) d.px = d.t >= 3 ? 1e-9 : 1e-15;
+  const CaseRecord both = make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"}));
+  EXPECT_DOUBLE_EQ(both.disordered_at, 3.0);
+  EXPECT_NE(both.disorder_cause.find("momentum growth"), std::string::npos) << both.disorder_cause;
+  // Below the threshold everywhere: ordered.
+  for (auto& d : rec.diagnostics) d.px = 1e-15;
+  rec.noise.back().noise_energy = 20e-4 * 0.5;
+  EXPECT_TRUE(std::isnan(make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"})).disordered_at));
+}
+
+TEST(StudySpec, ParticleNoiseEnergyOfARealRun) {
+  // HPM reference case for one step: t = 0 and the one output time have a noise row, E_noise > 0
+  // and well below K (an ordered start: u_k differs from u-bar(X_k) only by the smoothing);
+  // with every particle velocity replaced by u-bar itself (a constant field here), E_noise = 0.
+  kelvin::RunConfig cfg = kelvin::load_config(fs::path(KELVIN_SOURCE_DIR) / "studies" / "two_vortex.toml",
+                                              {"particles.n=32", "hpm.grid=8", "output.revolutions=[0.005]",
+                                               "output.pv=false", "rings[0].M=16", "rings[0].sample_M=[16]"});
+  const kelvin::RunRecord rec = kelvin::run_case(cfg);
+  ASSERT_EQ(rec.noise.size(), 2u);
+  for (const auto& n : rec.noise) {
+    EXPECT_GT(n.noise_energy, 0);
+    EXPECT_LT(n.noise_energy, 0.1 * n.kinetic);
+  }
+  kelvin::Particles p = kelvin::make_lattice(cfg);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p.u[k] = 0.3;
+    p.v[k] = -0.2;
+  }
+  kelvin::MeanVelocity ubar(cfg.physics, cfg.hpm.grid);
+  EXPECT_LT(kelvin::particle_noise_energy(p, ubar), 1e-24);
+  // Scatter: one particle's velocity off by 1 adds about m/2: its own weight w in u-bar at its
+  // position is ~1/64 (16 per cell, a B-spline 4 cells wide), so its term is m (1 - w)^2 / 2, and
+  // its neighbours' u-bar moves by ~w, adding ~256 m w^2 / 2 ~ m / 32.
+  p.u[7] += 1;
+  const double e = kelvin::particle_noise_energy(p, ubar);
+  EXPECT_GT(e, 0.4 * p.m[7]);
+  EXPECT_LT(e, 0.6 * p.m[7]);
 }

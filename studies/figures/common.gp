@@ -35,6 +35,13 @@ trev_of(file, i) = real(system(sprintf("awk '!/^#/ && $1 == %d {print $4}' '%s'"
 # Points used / dropped in block i of plot_data.dat.
 n_used(file, i)    = int(system(sprintf("awk '/^# index/ {b = $3 + 0} !/^#/ && NF >= 6 && b == %d && $5 == 1 {n++} END {print n + 0}' '%s'", i, file)))
 n_dropped(file, i) = int(system(sprintf("awk '/^# index/ {b = $3 + 0} !/^#/ && NF >= 6 && b == %d && $5 == 0 {n++} END {print n + 0}' '%s'", i, file)))
+# Points of block i excluded before the analysis (column 7 = 1: a disordered run), and the reason
+# of its first excluded point ("disordered at t = 2.5 revolutions (...)", from the block's
+# "# excluded VALUE: REASON" lines), "" when none. Excluded points also have used = 0.
+n_excluded(file, i) = int(system(sprintf("awk '/^# index/ {b = $3 + 0} !/^#/ && NF >= 7 && b == %d && $7 == 1 {n++} END {print n + 0}' '%s'", i, file)))
+excluded_reason(file, i) = system(sprintf("awk '/^# index/ {b = $3 + 0} /^# excluded / && b == %d {sub(/^# excluded [^:]*: /, \"\"); print; exit}' '%s'", i, file))
+# The excluded values of block i, comma separated ("512" or "256, 512").
+excluded_values(file, i) = system(sprintf("awk '/^# index/ {b = $3 + 0} !/^#/ && NF >= 7 && b == %d && $7 == 1 {s = s (s == \"\" ? \"\" : \", \") $1} END {print s}' '%s'", i, file))
 # Extremes of column c over the used points of block i (where fit lines are drawn); over all
 # its points when the fit used none (no line is drawn then, but the range stays valid).
 col_min(file, i, c) = real(system(sprintf("awk '/^# index/ {b = $3 + 0} !/^#/ && NF >= 6 && b == %d {if (a == \"\" || $%d < a) a = $%d; if ($5 == 1 && (m == \"\" || $%d < m)) m = $%d} END {print (m != \"\" ? m : (a != \"\" ? a : 1))}' '%s'", i, c, c, c, c, file)))

@@ -10,7 +10,8 @@
 #   pv_reference.png  errors of the gridded depth and PV against the Eulerian reference (depth_l2,
 #                     depth_max, pv_l2, pv_max) against N, fitted slopes
 #   pv_stokes.png     |Stokes mismatch| of the loop (stokes_particles, stokes_grid) against N
-# Filled symbols: points the fit used; open symbols: points it dropped. A figure whose quantities
+# Filled symbols: points the fit used; open symbols: points it dropped; crosses: disordered runs
+# (excluded from every fit, with "disordered at t = ..." in the caption). A figure whose quantities
 # are all absent is skipped with a message, and the script then exits 1.
 # Settings the caller may give before loading (pv-ppc.gp does): caller, setup, reference_note,
 # ppc_grid (a fixed HPM grid side: the x tics then also name the particles per cell).
@@ -103,9 +104,11 @@ do for [g = 1:nfig] {
   }
   # No reset between figures (common.gp cannot be reloaded inside a loop): every setting the
   # figure changes is set again below.
-  array qn[ns]; array blk[ns]; array ord[ns]; array lcon[ns]; array fx0[ns]; array fx1[ns]; array nu[ns]; array ndr[ns]
+  array qn[ns]; array blk[ns]; array ord[ns]; array lcon[ns]; array fx0[ns]; array fx1[ns]; array nu[ns]; array ndr[ns]; array nx[ns]
   summary = ""
   any_dropped = 0
+  any_excl = 0
+  excl_note = ""
   n_fit = 0
   blist = ""
   do for [k = 1:ns] {
@@ -117,8 +120,12 @@ do for [g = 1:nfig] {
     fx0[k] = col_min(dat, blk[k], 1)
     fx1[k] = col_max(dat, blk[k], 1)
     nu[k] = n_used(dat, blk[k])
-    ndr[k] = n_dropped(dat, blk[k])
+    nx[k] = n_excluded(dat, blk[k])
+    ndr[k] = n_dropped(dat, blk[k]) - nx[k]
     any_dropped = any_dropped + ndr[k]
+    any_excl = any_excl + nx[k]
+    # One note per figure (the quantities of a figure come from the same runs).
+    if (nx[k] > 0 && excl_note eq "") { excl_note = sprintf(" Crosses: N = %s, %s; excluded from every fit.", excluded_values(dat, blk[k]), excluded_reason(dat, blk[k])) }
     n_fit = n_fit + !isnan(ord[k])
     summary = summary . sprintf("%s%s %s", (k > 1 ? ", " : ""), qshort(qn[k]), isnan(ord[k]) ? "not asymptotic" : sprintf("%.2f", ord[k]))
   }
@@ -140,9 +147,9 @@ do for [g = 1:nfig] {
   set title sprintf("%s, T = %s", F_title[g], fmt_rev(T)) font ",12"
   set key top left Left reverse maxcols 1
   fitline(k, x) = isnan(ord[k]) ? 1/0 : exp(lcon[k]) * (1.0 / x) ** ord[k]
-  caption = sprintf("%s Against the particles per side N at T = %s (reference case, %s). Filled symbols: points the least-squares fit used;%s dotted: the points joined; %s Fitted orders p: %s.%s", \
+  caption = sprintf("%s Against the particles per side N at T = %s (reference case, %s). Filled symbols: points the least-squares fit used;%s dotted: the points joined (not the disordered ones); %s Fitted orders p: %s.%s%s", \
                     F_what[g], fmt_rev(T), setup, (any_dropped > 0 ? " open: dropped;" : ""), \
-                    n_fit > 0 ? "solid lines: fits |e| = C N^-p where asymptotic (p < 0: grows with N)." : "no fit is asymptotic, so no power law is drawn.", summary, absent eq "" ? "" : sprintf(" Not measured by this study: %s.", absent))
+                    n_fit > 0 ? "solid lines: fits |e| = C N^-p where asymptotic (p < 0: grows with N)." : "no fit is asymptotic, so no power law is drawn.", summary, excl_note, absent eq "" ? "" : sprintf(" Not measured by this study: %s.", absent))
   caption_width = 140
   @CAPTION
   bm_px = caption_bottom_px + n_lines * caption_px + 62.0 + extra_px
@@ -150,31 +157,35 @@ do for [g = 1:nfig] {
   # Head room above the data for the legend (inside, top left): the plot is plot_px high (the
   # canvas less the bottom margin and about 55 px of title), the legend nkey lines of key_px;
   # the data keep the rest.
-  nkey = ns + (n_fit > 0) + (any_dropped > 0) + (n_pos > 0) + (n_neg > 0)
+  nkey = ns + (n_fit > 0) + (any_dropped > 0) + (any_excl > 0) + (n_pos > 0) + (n_neg > 0)
   plot_px = canvas_h - 55.0 - bm_px; key_px = 17.5
   span = (log10(ehi / elo) > 1 ? log10(ehi / elo) : 1) + log10(4.0) + 0.15
   set yrange [elo / 4 : elo / 4 * 10 ** (span * plot_px / (plot_px - nkey * key_px - 20))]
   if (F_signed[g]) {
     plot \
-      for [k = 1:ns] dat index blk[k] using 1:($4 > 0 ? $4 : 1/0) with lines dt 3 lw 1.0 lc rgb colour[k] notitle, \
+      for [k = 1:ns] dat index blk[k] using 1:($7 != 1 && $4 > 0 ? $4 : 1/0) with lines dt 3 lw 1.0 lc rgb colour[k] notitle, \
       for [k = 1:ns] dat index blk[k] using 1:($5 == 1 && $3 > 0 ? $4 : 1/0) with points pt 9 ps 1.6 lc rgb colour[k] notitle, \
       for [k = 1:ns] dat index blk[k] using 1:($5 == 1 && $3 < 0 ? $4 : 1/0) with points pt 11 ps 1.6 lc rgb colour[k] notitle, \
-      for [k = 1:ns] dat index blk[k] using 1:($5 == 0 && $3 > 0 ? $4 : 1/0) with points pt 8 ps 1.7 lw 1.5 lc rgb colour[k] notitle, \
-      for [k = 1:ns] dat index blk[k] using 1:($5 == 0 && $3 < 0 ? $4 : 1/0) with points pt 10 ps 1.7 lw 1.5 lc rgb colour[k] notitle, \
+      for [k = 1:ns] dat index blk[k] using 1:($5 == 0 && $7 != 1 && $3 > 0 ? $4 : 1/0) with points pt 8 ps 1.7 lw 1.5 lc rgb colour[k] notitle, \
+      for [k = 1:ns] dat index blk[k] using 1:($5 == 0 && $7 != 1 && $3 < 0 ? $4 : 1/0) with points pt 10 ps 1.7 lw 1.5 lc rgb colour[k] notitle, \
+      for [k = 1:ns] dat index blk[k] using 1:($7 == 1 && $4 > 0 ? $4 : 1/0) with points pt 2 ps 2.0 lw 2 lc rgb colour[k] notitle, \
       for [k = 1:ns] dat index blk[k] using 1:($1 >= fx0[k] && $1 <= fx1[k] ? fitline(k, $1) : 1/0) with lines lw 1.8 lc rgb colour[k] notitle, \
-      for [k = 1:ns] NaN with lines lw 3 lc rgb colour[k] title fit_title(qlabel(qn[k]), ord[k], nu[k], nu[k] + ndr[k]), \
+      for [k = 1:ns] NaN with lines lw 3 lc rgb colour[k] title fit_title(qlabel(qn[k]), ord[k], nu[k], nu[k] + ndr[k] + nx[k]), \
       NaN with points pt 9 ps 1.6 lc rgb "black" title (n_pos > 0 ? F_pos[g] : ""), \
       NaN with points pt 11 ps 1.6 lc rgb "black" title (n_neg > 0 ? F_neg[g] : ""), \
       NaN with points pt 8 ps 1.7 lw 1.5 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit" : ""), \
+      NaN with points pt 2 ps 2.0 lw 2 lc rgb "black" title (any_excl > 0 ? "crosses: disordered run, excluded from every fit" : ""), \
       NaN with lines lw 1.8 lc rgb "black" title (n_fit > 0 ? "solid lines: least-squares fits |e| = C N^{-p}" : "")
   } else {
     plot \
-      for [k = 1:ns] dat index blk[k] using 1:($4 > 0 ? $4 : 1/0) with lines dt 3 lw 1.0 lc rgb colour[k] notitle, \
+      for [k = 1:ns] dat index blk[k] using 1:($7 != 1 && $4 > 0 ? $4 : 1/0) with lines dt 3 lw 1.0 lc rgb colour[k] notitle, \
       for [k = 1:ns] dat index blk[k] using 1:($5 == 1 && $4 > 0 ? $4 : 1/0) with points pt PT_used[k] ps 1.5 lc rgb colour[k] \
-          title fit_title(qlabel(qn[k]), ord[k], nu[k], nu[k] + ndr[k]), \
-      for [k = 1:ns] dat index blk[k] using 1:($5 == 0 && $4 > 0 ? $4 : 1/0) with points pt PT_drop[k] ps 1.7 lw 1.5 lc rgb colour[k] notitle, \
+          title fit_title(qlabel(qn[k]), ord[k], nu[k], nu[k] + ndr[k] + nx[k]), \
+      for [k = 1:ns] dat index blk[k] using 1:($5 == 0 && $7 != 1 && $4 > 0 ? $4 : 1/0) with points pt PT_drop[k] ps 1.7 lw 1.5 lc rgb colour[k] notitle, \
+      for [k = 1:ns] dat index blk[k] using 1:($7 == 1 && $4 > 0 ? $4 : 1/0) with points pt 2 ps 2.0 lw 2 lc rgb colour[k] notitle, \
       for [k = 1:ns] dat index blk[k] using 1:($1 >= fx0[k] && $1 <= fx1[k] ? fitline(k, $1) : 1/0) with lines lw 1.8 lc rgb colour[k] notitle, \
       NaN with points pt 6 ps 1.7 lw 1.5 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit" : ""), \
+      NaN with points pt 2 ps 2.0 lw 2 lc rgb "black" title (any_excl > 0 ? "crosses: disordered run, excluded from every fit" : ""), \
       NaN with lines lw 1.8 lc rgb "black" title (n_fit > 0 ? "solid lines: least-squares fits |e| = C N^{-p}" : "")
   }
   unset output
