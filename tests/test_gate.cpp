@@ -64,8 +64,22 @@ TEST(Gate, EveryNegativeControlFails) {
       EXPECT_NE(g.failed_checks().find("defect"), std::string::npos) << g.variant << ": " << g.detail;
     }
   }
-  for (const char* c : {"grid_gradient_force", "explicit_coriolis", "circulation_without_rotation", "wrap_tracers"})
+  for (const char* c : {"grid_gradient_force", "explicit_coriolis", "circulation_without_rotation", "wrap_tracers",
+                        "grid_gradient_spectral", "verlet_midpoint_coriolis", "tracers_follow_mean_velocity",
+                        "force_kernel_scale"})
     EXPECT_TRUE(failed_controls.count(c)) << c << " was not caught by the gate in any placement";
+  // The subtle controls by the check meant for them: the midpoint-Coriolis Verlet's O(dt^2) defect
+  // (its order in M passes at smoke size) and the kernel-scale mismatch's energy error.
+  for (const auto& g : r.gate) {
+    // The gross controls converge to a non-zero floor: the order check itself must fail them.
+    for (const char* c : {"grid_gradient_force", "explicit_coriolis", "circulation_without_rotation",
+                          "tracers_follow_mean_velocity", "wrap_tracers-translated"})
+      if (g.variant.rfind(c, 0) == 0 && g.variant != "wrap_tracers")
+        EXPECT_NE(g.failed_checks().find("order"), std::string::npos) << g.variant << ": " << g.detail;
+    if (g.variant == "verlet_midpoint_coriolis") EXPECT_EQ(g.failed_checks(), "defect") << g.detail;
+    if (g.variant == "force_kernel_scale")
+      EXPECT_NE(g.failed_checks().find("energy"), std::string::npos) << g.detail;
+  }
 }
 
 namespace {
@@ -112,8 +126,9 @@ TEST(Gate, DefectTestCatchesAConstantDefectTheOrderFitMisses) {
 TEST(Gate, EnergyCheckCatchesAControlThatKeepsCirculation) {
   // The controls study's energy check ([gate.energy] factor over the correct variant): a variant
   // whose circulation is the correct one but whose energy error is 5x larger fails, naming only
-  // the energy check. Injected into the correct records (a kernel-normalisation mismatch is such
-  // a control; until it exists, this stands in for it).
+  // the energy check. Injected into the records of a variant that passes everything else (the
+  // real kernel-normalisation control, force_kernel_scale, also fails order and defect, being
+  // disordered: EveryNegativeControlFails checks that it fails energy).
   const StudySpec spec = load_study(fs::path(KELVIN_SOURCE_DIR) / "studies" / "controls.toml", "smoke");
   ASSERT_TRUE(spec.gate.energy_enabled());
   const auto cases = expand_cases(spec);
