@@ -56,6 +56,8 @@ std::string render_diagnostics(const RunRecord& rec, const Provenance& prov) {
       s += ',';
     }
     put(s, d.angular);
+    s += ',';
+    put(s, d.energy_abs_max);
     s += '\n';
   }
   return s;
@@ -73,7 +75,8 @@ std::string render_circulation(const RunRecord& rec, const Provenance& prov) {
     put(s, c.ring); s += ',';
     put(s, c.M); s += ',';
     put(s, c.circulation); s += ',';
-    put(s, c.rel_error); s += '\n';
+    put(s, c.rel_error); s += ',';
+    put(s, c.abs_sum); s += '\n';
   }
   return s;
 }
@@ -156,6 +159,18 @@ nlohmann::json summary_json(const RunRecord& rec, const Provenance& prov) {
   };
   const StabilityBound sb = stability_bound(rec.config);
   j["stability"] = {{"omega_max", sb.omega_max}, {"dt_max", sb.dt_max}, {"detail", sb.detail}};
+  if (rec.noise.empty()) {
+    j["particle_noise"] = rec.config.method == MethodKind::hpm
+                              ? "not computed: free space (the B-spline grid of u-bar is periodic)"
+                              : "not computed for SPH: the model evaluates the depth sum (3.2) at points but "
+                                "not the momentum sum of (3.4)";
+  } else {
+    auto noise = nlohmann::json::array();
+    for (const auto& n : rec.noise)
+      noise.push_back({{"t", n.t}, {"revolutions", revolutions_of(ph, n.t)}, {"noise_energy", n.noise_energy},
+                       {"kinetic", n.kinetic}, {"relative", n.noise_energy / n.kinetic}});
+    j["particle_noise"] = std::move(noise);
+  }
   if (!rec.pv.empty()) {
     auto pv = nlohmann::json::array();
     for (const auto& p : rec.pv) {

@@ -6,8 +6,11 @@
 //
 // CSV files start with provenance comment lines ('#'), then one header line, then rows with
 // numbers at full precision (%.17g). revolutions = t / (4*pi/|f0|), "nan" when f0 = 0.
-//   diagnostics.csv : t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular
-//   circulation.csv : t,revolutions,ring,M,circulation,rel_error
+//   diagnostics.csv : t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular,
+//                     energy_abs_max (max over every step up to t of |energy_rel_error|, also
+//                     between rows)
+//   circulation.csv : t,revolutions,ring,M,circulation,rel_error,abs_sum (the sum of the
+//                     quadrature's |terms|, loops.hpp circulation_sum)
 //   loops.csv       : t,revolutions,ring,M,length,area,max_turning_deg,max_segment_dx
 #include <filesystem>
 #include <string>
@@ -20,8 +23,8 @@
 namespace kelvin {
 
 inline constexpr const char* diagnostics_header =
-    "t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular";
-inline constexpr const char* circulation_header = "t,revolutions,ring,M,circulation,rel_error";
+    "t,revolutions,mass,kinetic,potential,energy,energy_rel_error,px,py,angular,energy_abs_max";
+inline constexpr const char* circulation_header = "t,revolutions,ring,M,circulation,rel_error,abs_sum";
 inline constexpr const char* loops_header = "t,revolutions,ring,M,length,area,max_turning_deg,max_segment_dx";
 
 struct RunOutputs {
@@ -36,7 +39,10 @@ RunOutputs render_run_outputs(const RunRecord& rec, const Provenance& prov);
 // max_energy_rel_error, e_M (one object per ring, M and output time t > 0:
 // {t, revolutions, ring, M, circulation, circulation0, rel_error}), n_particles, n_tracers,
 // steps, wall_seconds, steps_per_second, resolution_length, negative_controls, complete /
-// failure / signal (a run stopped early is marked incomplete), stability. NaN -> null.
+// failure / signal (a run stopped early is marked incomplete), stability, particle_noise (t = 0
+// and every output time: {t, revolutions, noise_energy, kinetic, relative = noise_energy /
+// kinetic}, E_noise of solver/diagnostics.hpp; for SPH and free space a string saying why it
+// is not computed). NaN -> null.
 nlohmann::json summary_json(const RunRecord& rec, const Provenance& prov);
 
 // Render, then create `dir` if absent, then write the four files atomically. On failure no

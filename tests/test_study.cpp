@@ -11,6 +11,12 @@
 #include "solver/provenance.hpp"
 #include "studies/study_runner.hpp"
 #include "studies/study_spec.hpp"
+#include "solver/loops.hpp"
+#include "solver/diagnostics.hpp"
+#include "solver/initial.hpp"
+#include "solver/run.hpp"
+#include "solver/config_io.hpp"
+#include <cmath>
 
 using namespace kelvin::study;
 using kelvin::testing::read_file;
@@ -87,6 +93,100 @@ TEST_F(Study, BadStudyFilesNameTheProblem) {
   };
   for (const auto& b : bad) expect_study_error(study(b.body), b.fragments);
   expect_study_error(dir_ / "missing.toml", {"no such study file"});
+  // The keys of the limit test, the dt-consistency and the energy checks.
+  const std::string m_axis = "[[axes]]\nname = \"M\"\nvalues = [8, 16, 32]\n";
+  const std::string gate = "[gate]\nquantity = \"circulation\"\naxis = \"M\"\n";
+  const Bad more[] = {
+      {m_axis + fit + "limit = \"sometimes\"\n", {"fits[0].limit", "\"zero\" or \"none\""}},
+      {"[[axes]]\nname = \"dt\"\nvalues = [0.04, 0.02, 0.01]\n" + fit_n.substr(0, 0) +
+           "[[fits]]\nquantity = \"energy\"\naxis = \"dt\"\nlimit = \"zero\"\n",
+       {"fits[0].limit", "only circulation on axis M"}},
+      {m_axis + fit + "defect_k = 0\n", {"fits[0].defect_k", "must be > 0"}},
+      {m_axis + fit + "order = \"integrator\"\nreason = \"because\"\n", {"fits[0].reason"}},
+      {m_axis + fit + gate + "dt_consistency = true\n", {"gate.dt_consistency", "needs a dt axis"}},
+      {m_axis + fit + gate + "[gate.energy]\n", {"gate.energy.max", "is required"}},
+      {m_axis + fit + gate + "[gate.energy]\nfactor = 4\nreference = \"nope\"\n", {"gate.energy.reference", "[[variants]]"}},
+      {m_axis + fit + gate + "[gate.energy]\nfactor = 0.5\nreference = \"\"\n", {"gate.energy.factor", ">= 1"}},
+      {m_axis + fit + gate + "[gate.energy]\nmax = -1\n", {"gate.energy.max", "> 0"}},
+      {m_axis + fit + gate + "[gate.energy]\nmax = 1\nbound = 2\n", {"unknown key gate.energy.bound"}},
+  };
+  for (const auto& b : more) expect_study_error(study(b.body), b.fragments);
+}
+
+TEST(StudySpec, ExpectedOrdersCarryTheirReason) {
+  const ExpectedOrder rk4 = expected_order("energy", "dt", "rk4", 4, false);
+  EXPECT_EQ(rk4.order, 5);
+  EXPECT_NE(rk4.reason.find("y^6/72"), std::string::npos) << rk4.reason;
+  const ExpectedOrder strang = expected_order("energy", "dt", "strang", 2, true);
+  EXPECT_EQ(strang.order, 2);
+  EXPECT_NE(strang.reason.find("symplectic"), std::string::npos) << strang.reason;
+  EXPECT_EQ(expected_order("energy", "dt", "euler", 1, false).order, 1);
+  EXPECT_EQ(expected_order("circulation", "dt", "rk4", 4, false).order, 4);
+  // The shipped energy study now expects 5 of RK4 (its fitted 4.99-5.05 were "not within" 4).
+  const StudySpec spec = load_study(fs::path(KELVIN_SOURCE_DIR) / "studies" / "energy.toml");
+  EXPECT_TRUE(spec.fits.front().order_from_integrator);
+  // Every shipped study file still loads, at both sizes.
+  for (const char* n : {"circulation", "controls", "energy", "pv", "pv-ppc", "resolution", "schemes"})
+    for (const char* size : {"report", "smoke"})
+      EXPECT_NO_THROW(load_study(fs::path(KELVIN_SOURCE_DIR) / "studies" / (std::string(n) + ".toml"), size)) << n;
+}
+
+TEST(StudySpec, RoundOffBoundHoldsForARealLoop) {
+  // A unit circle of M tracers with a rough velocity field: the double sum against a long double
+  // one is inside gamma_{2M+4} S (the first term of circulation_round_off).
+  kelvin::RingSpec rs;
+  rs.M = 1600;
+  rs.radius = 1;
+  kelvin::Tracers t = kelvin::make_tracers({rs});
+  for (std::size_t k = 0; k < t.p.size(); ++k) {
+    t.p.u[k] = std::sin(7.0 * k) * 3;
+    t.p.v[k] = std::cos(3.0 * k) * 2;
+  }
+  const double f0 = 2 * M_PI;
+  const kelvin::CirculationSum cs = kelvin::circulation_sum(t, t.rings[0], rs.M, f0);
+  long double ref = 0;
+  for (std::size_t m = 0; m < rs.M; ++m) {
+    const std::size_t ip = (m + 1) % rs.M, im = (m + rs.M - 1) % rs.M;
+    const long double ax = (long double)t.p.u[m] - 0.5L * f0 * t.p.y[m], ay = (long double)t.p.v[m] + 0.5L * f0 * t.p.x[m];
+    ref += ax * ((long double)t.p.x[ip] - t.p.x[im]) + ay * ((long double)t.p.y[ip] - t.p.y[im]);
+  }
+  ref *= 0.5L;
+  const double err = std::abs((double)(cs.value - ref));
+  const double b = circulation_round_off(rs.M, cs.abs_sum, 0, cs.value, 0) * std::abs(cs.value);
+  std::printf("[measured] M = 1600: |C - C_ref| = %.3g, bound %.3g, S/|C| = %.3g\n", err, b, cs.abs_sum / std::abs(cs.value));
+  EXPECT_LE(err, b);
+  EXPECT_GT(cs.abs_sum, std::abs(cs.value));
+  EXPECT_DOUBLE_EQ(cs.value, kelvin::circulation(t, t.rings[0], rs.M, f0));
+  // The step term: 4 n eps S / |C0|.
+  EXPECT_NEAR(circulation_round_off(100, 1, 0, 1, 1000) - circulation_round_off(100, 1, 0, 1, 0), 4000 * 0x1p-53, 1e-25);
+}
+
+TEST_F(Study, DtConsistencyComparesTheLimitAcrossDt) {
+  const fs::path f = study(k_good + "[gate]\nquantity = \"circulation\"\naxis = \"M\"\nrevolutions = 0.02\ndt_consistency = true\n");
+  const StudySpec spec = load_study(f);
+  const auto cases = expand_cases(spec);
+  const kelvin::Provenance prov = kelvin::collect_provenance({"kelvin-tests"});
+  std::vector<CaseRecord> recs;
+  for (const auto& c : cases) recs.push_back(run_or_load_case(c, dir_ / "work", prov));
+  auto dt_check = [](const GateVerdict& g) {
+    for (const auto& c : g.checks)
+      if (c.name == "dt-consistency") return c;
+    return GateCheck{};
+  };
+  const StudyResult clean = merge_study(spec, cases, recs, prov);
+  ASSERT_EQ(clean.gate.size(), 2u);
+  const GateCheck c0 = dt_check(clean.gate[0]);
+  EXPECT_EQ(c0.name, "dt-consistency") << clean.gate[0].detail;
+  std::printf("[measured] tiny case, clean: %s\n", c0.detail.c_str());
+  // A time-integration defect: e_M shifted by 1e-3 at one dt only.
+  for (auto& r : recs)
+    if (r.variant == "strang" && r.dt < 0.015)
+      for (auto& c : r.circulation)
+        if (c.t > 0) c.rel_error += 1e-3;
+  const StudyResult broken = merge_study(spec, cases, recs, prov);
+  const GateCheck c1 = dt_check(broken.gate[0]);
+  EXPECT_FALSE(c1.passed) << c1.detail;
+  EXPECT_NE(broken.gate[0].failed_checks().find("dt-consistency"), std::string::npos);
 }
 
 TEST_F(Study, BadOverrideInAVariantFailsBeforeAnythingRuns) {
@@ -239,4 +339,100 @@ TEST_F(Study, WorkPrecisionAddsATimingCasePerNAndM) {
                      {"[work_precision] needs both an M and an N axis"});
   expect_study_error(study(axes + "[work_precision]\ntiming_revolutions = 0\n"), {"work_precision.timing_revolutions", "> 0"});
   expect_study_error(study(axes + "[work_precision]\ntiming = 1\n"), {"unknown key work_precision.timing"});
+}
+
+TEST(StudySpec, MomentumGrowthMarksACaseDisordered) {
+  // A record whose momentum grows past kDisorderMomentum at t = 4.1 (of the diagnostics rows):
+  // disordered from there, and its points at later output times are excluded from fits.
+  kelvin::RunRecord rec;
+  rec.config = kelvin::load_config(fs::path(KELVIN_SOURCE_DIR) / "studies" / "two_vortex.toml",
+                                   {"output.revolutions=[1, 3]", "rings=[]"});
+  for (int i = 0; i <= 60; ++i) {
+    kelvin::DiagRow d;
+    d.t = 0.1 * i;
+    d.mass = 1;
+    d.kinetic = 0.5;  // sqrt(2 m K) = 1
+    d.px = i >= 41 ? 1e-9 : 1e-15;
+    rec.diagnostics.push_back(d);
+  }
+  CaseSpec c;
+  c.label = "N=512";
+  const CaseRecord r = make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"}));
+  EXPECT_DOUBLE_EQ(r.disordered_at, 0.1 * 41);
+  ASSERT_EQ(r.metrics.size(), 2u);
+  EXPECT_LT(r.metrics[0].values.at("momentum_growth"), kDisorderMomentum);
+  EXPECT_GT(r.metrics[1].values.at("momentum_growth"), kDisorderMomentum);
+  // Below the threshold everywhere: ordered.
+  for (auto& d : rec.diagnostics) d.px = 5e-14;
+  EXPECT_TRUE(std::isnan(make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"})).disordered_at));
+}
+
+TEST(StudySpec, ParticleNoiseGrowthMarksACaseDisordered) {
+  // Noise rows at t = 0, 2, 6 (1 and 3 revolutions): E_noise / K grows by G = 2 at 1 revolution
+  // and by 40 > kDisorderNoiseGrowth at 3, while the momentum stays at round-off: disordered at
+  // t = 6 with the noise named as the cause; a growth of 20 everywhere is ordered.
+  kelvin::RunRecord rec;
+  rec.config = kelvin::load_config(fs::path(KELVIN_SOURCE_DIR) / "studies" / "two_vortex.toml",
+                                   {"output.revolutions=[1, 3]", "rings=[]"});
+  for (int i = 0; i <= 60; ++i) {
+    kelvin::DiagRow d;
+    d.t = 0.1 * i;
+    d.mass = 1;
+    d.kinetic = 0.5;
+    d.px = 1e-15;
+    rec.diagnostics.push_back(d);
+  }
+  rec.noise = {{0.0, 1e-4 * 0.5, 0.5}, {2.0, 2e-4 * 0.4, 0.4}, {6.0, 40e-4 * 0.5, 0.5}};
+  CaseSpec c;
+  c.label = "N=512";
+  const CaseRecord r = make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"}));
+  EXPECT_DOUBLE_EQ(r.disordered_at, 6.0);
+  EXPECT_NE(r.disorder_cause.find("particle-noise growth"), std::string::npos) << r.disorder_cause;
+  EXPECT_NEAR(r.noise_growth_max, 40, 1e-9);
+  ASSERT_EQ(r.metrics.size(), 2u);
+  EXPECT_NEAR(r.metrics[0].values.at("noise_energy"), 2e-4, 1e-15);  // relative to K at that time
+  EXPECT_NEAR(r.metrics[0].values.at("noise_growth"), 2, 1e-9);
+  EXPECT_NEAR(r.metrics[1].values.at("noise_growth"), 40, 1e-9);
+  // The record round-trips through JSON with its cause.
+  const CaseRecord back = case_record_from_json(to_json(r));
+  EXPECT_EQ(back.disorder_cause, r.disorder_cause);
+  EXPECT_DOUBLE_EQ(back.noise_growth_max, r.noise_growth_max);
+  // The momentum firing earlier wins, and names itself.
+  for (auto& d : rec.diagnostics) d.px = d.t >= 3 ? 1e-9 : 1e-15;
+  const CaseRecord both = make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"}));
+  EXPECT_DOUBLE_EQ(both.disordered_at, 3.0);
+  EXPECT_NE(both.disorder_cause.find("momentum growth"), std::string::npos) << both.disorder_cause;
+  // Below the threshold everywhere: ordered.
+  for (auto& d : rec.diagnostics) d.px = 1e-15;
+  rec.noise.back().noise_energy = 20e-4 * 0.5;
+  EXPECT_TRUE(std::isnan(make_case_record(c, rec, kelvin::collect_provenance({"kelvin-tests"})).disordered_at));
+}
+
+TEST(StudySpec, ParticleNoiseEnergyOfARealRun) {
+  // HPM reference case for one step: t = 0 and the one output time have a noise row, E_noise > 0
+  // and well below K (an ordered start: u_k differs from u-bar(X_k) only by the smoothing);
+  // with every particle velocity replaced by u-bar itself (a constant field here), E_noise = 0.
+  kelvin::RunConfig cfg = kelvin::load_config(fs::path(KELVIN_SOURCE_DIR) / "studies" / "two_vortex.toml",
+                                              {"particles.n=32", "hpm.grid=8", "output.revolutions=[0.005]",
+                                               "output.pv=false", "rings[0].M=16", "rings[0].sample_M=[16]"});
+  const kelvin::RunRecord rec = kelvin::run_case(cfg);
+  ASSERT_EQ(rec.noise.size(), 2u);
+  for (const auto& n : rec.noise) {
+    EXPECT_GT(n.noise_energy, 0);
+    EXPECT_LT(n.noise_energy, 0.1 * n.kinetic);
+  }
+  kelvin::Particles p = kelvin::make_lattice(cfg);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p.u[k] = 0.3;
+    p.v[k] = -0.2;
+  }
+  kelvin::MeanVelocity ubar(cfg.physics, cfg.hpm.grid);
+  EXPECT_LT(kelvin::particle_noise_energy(p, ubar), 1e-24);
+  // Scatter: one particle's velocity off by 1 adds about m/2: its own weight w in u-bar at its
+  // position is ~1/64 (16 per cell, a B-spline 4 cells wide), so its term is m (1 - w)^2 / 2, and
+  // its neighbours' u-bar moves by ~w, adding ~256 m w^2 / 2 ~ m / 32.
+  p.u[7] += 1;
+  const double e = kelvin::particle_noise_energy(p, ubar);
+  EXPECT_GT(e, 0.4 * p.m[7]);
+  EXPECT_LT(e, 0.6 * p.m[7]);
 }
