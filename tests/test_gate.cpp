@@ -73,12 +73,17 @@ TEST(Gate, EveryNegativeControlFails) {
   for (const auto& g : r.gate) {
     // The gross controls converge to a non-zero floor: the order check itself must fail them.
     for (const char* c : {"grid_gradient_force", "explicit_coriolis", "circulation_without_rotation",
-                          "tracers_follow_mean_velocity", "wrap_tracers-translated"})
-      if (g.variant.rfind(c, 0) == 0 && g.variant != "wrap_tracers")
+                          "tracers_follow_mean_velocity", "wrap_tracers-translated"}) {
+      if (g.variant.rfind(c, 0) == 0 && g.variant != "wrap_tracers") {
         EXPECT_NE(g.failed_checks().find("order"), std::string::npos) << g.variant << ": " << g.detail;
-    if (g.variant == "verlet_midpoint_coriolis") EXPECT_EQ(g.failed_checks(), "defect") << g.detail;
-    if (g.variant == "force_kernel_scale")
+      }
+    }
+    if (g.variant == "verlet_midpoint_coriolis") {
+      EXPECT_EQ(g.failed_checks(), "defect") << g.detail;
+    }
+    if (g.variant == "force_kernel_scale") {
       EXPECT_NE(g.failed_checks().find("energy"), std::string::npos) << g.detail;
+    }
   }
 }
 
