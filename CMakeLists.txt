@@ -20,7 +20,7 @@ option(KELVIN_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; `make fuzz
 option(KELVIN_NATIVE "Compile the whole program for this machine's instruction set (-march=native)" OFF)
 option(KELVIN_OPENMP "Run the particle loops on OpenMP threads" ON)
 
-# -fno-math-errno: sqrt/exp without errno handling vectorise (about 4x in kernel loops, see issue 5).
+# -fno-math-errno: sqrt/exp without errno handling vectorise (about 4x in kernel loops; docs/performance.md).
 # No -ffast-math: results must not depend on reassociation, and NaN checks must keep working.
 # -ffp-contract=fast: a * b + c becomes one fused multiply-add where the target has FMA (the AVX2
 # and AVX-512 kernels, or everything with KELVIN_NATIVE): about 1.3x in the spline kernels, one

@@ -6,7 +6,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
 .PHONY: all deps configure build test test-baseline gate sanitize fuzz reference study bench bench-pysph docs-keys clean
 
-# The studies of reports/ (issue 3): `make study` runs them all at report size, `make study-NAME`
+# The studies of reports/: `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
 STUDIES := circulation energy schemes controls pv pv-ppc resolution
 
@@ -39,7 +39,7 @@ gate: build
 	ctest --test-dir $(BUILD) --output-on-failure -L gate
 
 # The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer in its own build folder
-# (issue 7; about 12 min to build on 2 cores, 1 min to run). CI runs it after `make test`.
+# (about 12 min to build on 2 cores, 1 min to run). CI runs it after `make test`.
 ASAN_BUILD ?= build-asan
 sanitize:
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKELVIN_BUILD_BENCH=OFF \
@@ -47,7 +47,7 @@ sanitize:
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) --timeout 900
 
-# libFuzzer on the case-file parser (with the --set overrides) and the study-file parser (issue 7),
+# libFuzzer on the case-file parser (with the --set overrides) and the study-file parser,
 # under ASan and UBSan, built with clang in its own folder (fuzz/CMakeLists.txt: five sources, about
 # 3 min to build on 2 cores). Each target runs FUZZ_RUNS inputs from a fresh copy of its seed corpus
 # (fuzz/corpus/, never written to) with a fixed seed in one process, so a run is repeatable; any
@@ -71,7 +71,7 @@ fuzz:
 	$(FUZZ_NOASLR) $(FUZZ_BUILD)/fuzz/fuzz_config $(FUZZ_ARGS) -artifact_prefix=$(FUZZ_BUILD)/artifacts/config- $(FUZZ_BUILD)/corpus-work/config
 	$(FUZZ_NOASLR) $(FUZZ_BUILD)/fuzz/fuzz_study $(FUZZ_ARGS) -artifact_prefix=$(FUZZ_BUILD)/artifacts/study- $(FUZZ_BUILD)/corpus-work/study
 
-# The reference case of METHOD 6 to T = 15 revolutions: diagnostics.csv, circulation.csv,
+# The reference case of docs/method.md section 6 to T = 15 revolutions: diagnostics.csv, circulation.csv,
 # loops.csv and summary.json in $(OUT)/two_vortex/.
 reference: build
 	$(BUILD)/kelvin run studies/two_vortex.toml --out $(OUT)/two_vortex
@@ -85,7 +85,7 @@ study-%: build
 	  WORK=$(BUILD)/study-cases/$* KELVIN=$(BUILD)/kelvin
 
 # Google Benchmark timing runs into reports/bench/: JSON per suite and README.md (medians,
-# spread, machine load, CPU SIMD flags and the kernels' SIMD target, the targets of issue 5 as
+# spread, machine load, CPU SIMD flags and the kernels' SIMD target, the targets (docs/performance.md) as
 # ratios between benchmarks of the same run). About 8 minutes. The repetitions are interleaved
 # at random across each suite, so that the shared host's slow and fast minutes fall on every
 # benchmark alike rather than on all repetitions of one (the targets compare benchmarks with

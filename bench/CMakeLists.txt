@@ -1,4 +1,4 @@
-# Google Benchmark timing runs (issue 5): `make bench` runs them and writes reports/bench/.
+# Google Benchmark timing runs: `make bench` runs them and writes reports/bench/.
 find_package(benchmark REQUIRED)
 # The "plain 4-wide row loops" (row_loop.hpp), one copy per x86-64 level: the last -march on
 # the command line wins over the build's own.

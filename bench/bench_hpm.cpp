@@ -1,4 +1,4 @@
-// Google Benchmark suite for HPM (docs/method.md section 2; issue 5): the phases spread, smooth,
+// Google Benchmark suite for HPM (docs/method.md section 2): the phases spread, smooth,
 // gather, interpolate, the rotation sweep, the tracer kick, and whole Strang steps, at 16
 // particles per cell from N = 128^2 (grid 32) to N = 1024^2 (grid 256), on the reference
 // two-vortex state; and, in the same run, what they are judged against (bench_summary.cpp):

@@ -1,4 +1,4 @@
-// Google Benchmark suite for the SPH model (paper section 3; issue 5): neighbour build (update),
+// Google Benchmark suite for the SPH model (paper section 3): neighbour build (update),
 // gradient and depth at the massive particles, gradient at tracer points, and a whole
 // "update + gradient" step, for each kernel at N = 64^2, 128^2, 256^2.
 //

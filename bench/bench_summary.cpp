@@ -1,6 +1,6 @@
 // Turns Google Benchmark JSON files into reports/bench/README.md: the machine (CPU, its SIMD
 // flags, the SIMD target the kernels ran on, the OpenMP wait policy, the load), every
-// benchmark's median and spread over the repetitions, and the targets of issue 5 judged as
+// benchmark's median and spread over the repetitions, and the targets of docs/performance.md judged as
 // RATIOS between benchmarks of the same run (so they hold on any CPU): the fast kernels against
 // the plain scalar reference loops and the 4-wide row loops, 1024^2 against 128^2, the step
 // against the memory bandwidth of a triad, 2 threads with a busy core against 1 thread.
@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
   }
   md << "\n\n";
 
-  // The targets, judged on two statistics of the repetitions: the median, as issue 5 asks, and
+  // The targets, judged on two statistics of the repetitions: the median, and
   // the best (the least disturbed by the shared host's other work).
   struct Target {
     std::string label, measured, verdict;
@@ -212,7 +212,7 @@ int main(int argc, char** argv) {
     return t;
   };
   const std::vector<Target> med = targets(median), best = targets(minimum);
-  md << "## Targets (issue 5), as ratios within this run\n\n| target | median | verdict | best of the repetitions | "
+  md << "## Targets, as ratios within this run\n\n| target | median | verdict | best of the repetitions | "
         "verdict |\n|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < med.size(); ++i)
     md << "| " << med[i].label << " | " << med[i].measured << " | " << med[i].verdict << " | " << best[i].measured

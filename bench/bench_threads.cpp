@@ -1,4 +1,4 @@
-// The wait policy of solver/threads.hpp on a shared machine (issue 5): a 2-thread step with one
+// The wait policy of solver/threads.hpp on a shared machine: a 2-thread step with one
 // core held by another process against a 1-thread step, under kelvin's policy (passive) and
 // under libgomp's default (spin about 300000 iterations at every barrier before sleeping).
 //

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""kelvin's fixed-kernel SPH step against PySPH on the same case (issue 5; optional).
+"""kelvin's fixed-kernel SPH step against PySPH on the same case (optional).
 
 Needs Debian's python3-pysph (run with /usr/bin/python3, which has Debian's packages); it is
 not part of the build, the tests or CI. `make bench-pysph` runs it.

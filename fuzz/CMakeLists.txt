@@ -1,4 +1,4 @@
-# libFuzzer targets for the parsers (issue 7): fuzz_config (case files and --set overrides) and
+# libFuzzer targets for the parsers: fuzz_config (case files and --set overrides) and
 # fuzz_study (study files). Only with -DKELVIN_FUZZ=ON and clang; `make fuzz` configures
 # build-fuzz/ that way, builds these two targets and runs them on fuzz/corpus/.
 #

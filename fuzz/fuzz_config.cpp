@@ -1,4 +1,4 @@
-// libFuzzer target for the case-file parser (issue 7, "CI evidence"): kelvin::parse_config, the
+// libFuzzer target for the case-file parser: kelvin::parse_config, the
 // `--set key=value` overrides and, after a successful parse, validation and a round trip through
 // the canonical JSON.
 //

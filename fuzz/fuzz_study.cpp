@@ -1,4 +1,4 @@
-// libFuzzer target for the study-file parser (issue 7, "CI evidence"): kelvin::study::parse_study
+// libFuzzer target for the study-file parser: kelvin::study::parse_study
 // at both sizes ("report", and "smoke", which applies the [smoke] table).
 //
 // Input: the bytes are the study file's text. The expected outcome for bad input is

@@ -1,4 +1,4 @@
-# The independent Eulerian reference (issue 4 item 2): pseudo-spectral rotating SWE solver,
+# The independent Eulerian reference: pseudo-spectral rotating SWE solver,
 # generation / storage / loading of the two-vortex reference solution, `kelvin reference`.
 add_library(kelvin_reference STATIC
   spectral_swe.cpp

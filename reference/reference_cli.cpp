@@ -45,7 +45,7 @@ int reference_main(int argc, char** argv) {
   if (!args.empty() && fs::path(args[0]).filename() == "reference") args[0] = "kelvin reference";
 
   CLI::App app{"Generate the Eulerian pseudo-spectral reference solution of the two-vortex case "
-               "(METHOD 6) and store h, u, v, q at the output times.",
+               "(docs/method.md section 6) and store h, u, v, q at the output times.",
                "kelvin reference"};
   app.footer("Exit codes: 0 success, 1 run or write failure, 2 bad command line or options.\n"
              "File format: reference/README.md.");
@@ -56,7 +56,7 @@ int reference_main(int argc, char** argv) {
   bool quiet = false;
   app.add_option("-o,--out", out_dir, "Output directory (created if absent; files replaced atomically)")->required();
   app.add_option("--config", config_path,
-                 "Case file (TOML) giving physics and initial condition; default: built-in METHOD 6 values");
+                 "Case file (TOML) giving physics and initial condition; default: built-in docs/method.md section 6 values");
   app.add_option("--n", n, "Spectral grid nodes per side (even, >= 8)")->capture_default_str();
   app.add_option("--dt", dt, "Time step (default: case dt / s, s >= 4, dt <= 0.7 x RK4 bound)");
   app.add_option("--alpha-dx", alpha_dx,

@@ -4,7 +4,7 @@
 //   kelvin reference --out DIR [--config CASE.toml] [--n 256] [--dt DT] [--alpha-dx A]
 //                    [--nu NU] [--hyper-order P] [--revolutions 3,6] [--m 64] [--quiet]
 //
-// Physics and initial condition come from the case file (default: the built-in METHOD 6
+// Physics and initial condition come from the case file (default: the built-in docs/method.md section 6
 // values, identical to studies/two_vortex.toml). --alpha-dx is the smoothed-pressure alpha in
 // units of the HPM grid spacing L / hpm.grid (L/32 by default); 0 (default) means P = identity.
 // --dt defaults to the case dt (0.01) divided by the smallest integer >= 4 that puts dt under

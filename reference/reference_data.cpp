@@ -78,7 +78,7 @@ nlohmann::json initial_json(const InitialOptions& ic) {
           {"sigma", ic.sigma},
           {"centres", centres},
           {"depth", "h0 = H + eta at the spectral nodes, eta from QG inversion of the PV anomaly "
-                    "(METHOD 6, solver/initial.hpp VortexDepth), dealiased"},
+                    "(docs/method.md section 6, solver/initial.hpp VortexDepth), dealiased"},
           {"velocity", "u = (c0/f0) J grad(P h0) by spectral gradient (geostrophic w.r.t. the pressure used)"}};
 }
 
@@ -102,7 +102,7 @@ nlohmann::json diagnostics_json(const SpectralDiagnostics& d) {
 }
 
 // Changes since t = 0: mass relative to mass, energy relative to the available energy
-// (METHOD 5), enstrophy relative to itself.
+// (docs/method.md section 5), enstrophy relative to itself.
 nlohmann::json drift_json(const SpectralDiagnostics& d, const SpectralDiagnostics& d0) {
   return {{"mass_rel", (d.mass - d0.mass) / d0.mass},
           {"energy_rel_available", (d.energy - d0.energy) / d0.available_energy},

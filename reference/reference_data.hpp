@@ -1,5 +1,5 @@
 #pragma once
-// The stored Eulerian reference solution of the two-vortex case (METHOD 6, issue 4 item 2):
+// The stored Eulerian reference solution of the two-vortex case (docs/method.md section 6):
 // generate it with SpectralSwe, write it as small self-describing files, read it back.
 //
 // Files in the output directory (format documented in reference/README.md):

@@ -1,5 +1,5 @@
 #pragma once
-// The independent Eulerian reference (issue 4 item 2): a doubly periodic pseudo-spectral solver
+// The independent Eulerian reference: a doubly periodic pseudo-spectral solver
 // of the rotating shallow-water equations in vector-invariant form,
 //
 //     h_t = -div(h u),
@@ -7,7 +7,7 @@
 //
 // on the square [x0, x0 + L) x [y0, y0 + L) with an n x n grid (n even) of nodes
 // x_i = x0 + i L/n, y_j = y0 + j L/n (a node on the domain corner: the HPM convention).
-// P is the identity (the SWE, METHOD 1) or, with smoothed_pressure_alpha = alpha > 0,
+// P is the identity (the SWE, docs/method.md section 1) or, with smoothed_pressure_alpha = alpha > 0,
 // P = S = (1 - alpha^2 Laplacian)^-1 (symbol 1/(1 + alpha^2 |k|^2)): the averaged SWE of the
 // paper (eqs. 5.1-5.2), the continuum limit of HPM at fixed alpha. Both conserve mass,
 // E = integral of (h |u|^2 + c0 h P h)/2 dA, and PV q = (zeta + f0)/h materially.
@@ -89,7 +89,7 @@ struct SpectralDiagnostics {
   long step = 0;
   double mass = 0;               // integral of h dA (exact: L^2 times the mean coefficient)
   double energy = 0;             // integral of (h |u|^2 + c0 h P h) / 2 dA
-  double available_energy = 0;   // energy - c0 mass^2 / (2 L^2)   (METHOD 5)
+  double available_energy = 0;   // energy - c0 mass^2 / (2 L^2)   (docs/method.md section 5)
   double kinetic_energy = 0;     // integral of h |u|^2 / 2 dA
   double potential_enstrophy = 0;  // integral of h q^2 / 2 dA = integral of (zeta + f0)^2 / (2 h) dA
   double pv_integral = 0;        // integral of h q dA = integral of (zeta + f0) dA (= f0 L^2)
@@ -133,7 +133,7 @@ class SpectralSwe {
   // From a depth function only, with the velocity geostrophic with respect to the pressure field
   // used: u = (c0/f0) J grad(P h), by spectral gradient (requires f0 != 0).
   void set_balanced_state(const std::function<double(double x, double y)>& depth);
-  // METHOD 6: h0 = H + eta (solver/initial.hpp VortexDepth) at the nodes, balanced velocity.
+  // docs/method.md section 6: h0 = H + eta (solver/initial.hpp VortexDepth) at the nodes, balanced velocity.
   void set_two_vortex(const InitialOptions& ic);
 
   // --- Time stepping (fixed dt; no allocation) ---

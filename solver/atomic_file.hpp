@@ -1,5 +1,5 @@
 #pragma once
-// Files that appear whole or not at all (issue 2 item 10): every output goes to a temporary in
+// Files that appear whole or not at all: every output goes to a temporary in
 // the destination's directory and is renamed over the destination only once completely
 // written and flushed to disk. rename(2) within one file system is atomic, so a reader (or a
 // run interrupted at any point) sees either the old file, or no file, or the complete new one.

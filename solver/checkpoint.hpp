@@ -1,5 +1,5 @@
 #pragma once
-// Checkpoint and restart of one run (issue 7): the complete RunState (solver/run.hpp) in a
+// Checkpoint and restart of one run: the complete RunState (solver/run.hpp) in a
 // binary file that a later `kelvin run CASE --out DIR --restart` continues from, so that the
 // final outputs are bitwise those of an uninterrupted run (wall-clock fields aside).
 //

@@ -29,7 +29,7 @@ struct SphOptions {
 
 struct InitialOptions {
   InitialKind kind = InitialKind::two_vortex;
-  // PV vortices (METHOD 6): q' = q_amp f0 sum_v G(x - c_v), G a periodised Gaussian of peak 1.
+  // PV vortices (docs/method.md section 6): q' = q_amp f0 sum_v G(x - c_v), G a periodised Gaussian of peak 1.
   double q_amp = 0.25;
   double sigma = 0.5;
   std::vector<std::array<double, 2>> centres = {{-0.8, 0.0}, {0.8, 0.0}};
@@ -50,7 +50,7 @@ struct RingSpec {
   std::vector<std::size_t> sample_M;          // resolutions reported; default {M}
 };
 
-// HPM force variants of the grid-gradient control (METHOD 7 item 1): the field under the
+// HPM force variants of the grid-gradient control (docs/method.md section 7 item 1): the field under the
 // B-spline interpolation is a grid gradient of the smoothed depth g instead of g itself.
 enum class GridGradient {
   off,       // the analytic gradient of the interpolant (correct)

@@ -316,13 +316,13 @@ constexpr std::string_view control_doc_6 =
     "spreads with width dx, so the force is no longer -grad H (energy not conserved; circulation still is). "
     "1: the correct pair. Never for a real result.";
 constexpr std::string_view control_doc_2 =
-    "DELIBERATELY WRONG negative control (METHOD 7 item 2): Coriolis applied explicitly inside the kick "
+    "DELIBERATELY WRONG negative control (docs/method.md section 7 item 2): Coriolis applied explicitly inside the kick "
     "instead of exactly in the drift-rotate flow. Never for a real result.";
 constexpr std::string_view control_doc_3 =
-    "DELIBERATELY WRONG negative control (METHOD 7 item 3): circulation from u alone, without the "
+    "DELIBERATELY WRONG negative control (docs/method.md section 7 item 3): circulation from u alone, without the "
     "(f0/2) J X rotation term. Never for a real result.";
 constexpr std::string_view control_doc_4 =
-    "DELIBERATELY WRONG negative control (METHOD 7 item 4): tracer positions wrapped into the box "
+    "DELIBERATELY WRONG negative control (docs/method.md section 7 item 4): tracer positions wrapped into the box "
     "instead of kept unwrapped. Never for a real result.";
 
 const std::vector<Key>& schema() {
@@ -397,7 +397,7 @@ const std::vector<Key>& schema() {
 
       {"initial", "kind", Type::choice, "\"two_vortex\"", "-", any(),
        {"two_vortex", "gaussian_vortex", "wave", "taylor_green", "rest"},
-       "Initial condition: PV vortices in QG balance (METHOD 6), a plane inertia-gravity wave, "
+       "Initial condition: PV vortices in QG balance (docs/method.md section 6), a plane inertia-gravity wave, "
        "a Taylor-Green velocity field on uniform depth, or fluid at rest.",
        [](RunConfig& c, const Value& v) {
          c.initial.kind = v.str == "two_vortex"        ? InitialKind::two_vortex
@@ -1367,7 +1367,7 @@ std::string config_keys_markdown() {
        "  non-zero mode; the vortices and the wave need a periodic domain; each `rings[].sample_M` divides `rings[].M`; `controls.grid_gradient` (and its alias `grid_gradient_force`), `controls.tracers_follow_mean_velocity` and `controls.force_kernel_scale` are HPM only; a grid-gradient force and a kernel scale other than 1 exclude each other.\n"
        "- Keys of the other initial conditions are accepted and ignored (so `--set initial.kind=...` works).\n"
        "- `[[rings]]` may repeat; without it the run has no tracer loops. Revolution = 4*pi/|f0|.\n"
-       "- The `controls` keys are DELIBERATELY WRONG negative controls (METHOD 7): never for a real result.\n\n"
+       "- The `controls` keys are DELIBERATELY WRONG negative controls (docs/method.md section 7): never for a real result.\n\n"
        "| Key | Type | Default | Unit | Allowed | Description |\n"
        "|---|---|---|---|---|---|\n";
   auto cell = [](std::string s) {

@@ -1,5 +1,5 @@
 #pragma once
-// Global conservation diagnostics (METHOD 5): mass, energy (eq. 3.7 / 5.3), linear momentum,
+// Global conservation diagnostics (docs/method.md section 5): mass, energy (eq. 3.7 / 5.3), linear momentum,
 // angular momentum (free space), and the available energy used to make energy errors honest.
 #include "solver/model.hpp"
 #include "solver/particles.hpp"
@@ -21,7 +21,7 @@ struct Conserved {
 Conserved conserved_quantities(const Physics& phys, const Model& model, const Particles& massive);
 
 // H(0) - c0 (sum m)^2 / (2 L^2): the energy above that of fluid at rest at the mean depth.
-// Errors relative to H itself look ~1000x smaller than they are (METHOD 5).
+// Errors relative to H itself look ~1000x smaller than they are (docs/method.md section 5).
 double available_energy(const Physics& phys, double energy, double mass);
 
 // Particle-noise energy E_noise = sum_k m_k |u_k - u-bar(X_k)|^2 / 2 (docs/method.md section 5):

@@ -116,7 +116,7 @@ void kick_set(Particles& p, const std::vector<double>& gx, const std::vector<dou
   }
 }
 
-// Exact inertial-circle flow over tau (METHOD 3). With c = cos(f0 tau), s = sin(f0 tau):
+// Exact inertial-circle flow over tau (docs/method.md section 3). With c = cos(f0 tau), s = sin(f0 tau):
 // Q = [[c, s], [-s, c]] and (I - Q) J^-1 / f0 = [[S, C], [-C, S]] with S = s / f0,
 // C = (1 - c) / f0 = 2 sin^2(f0 tau / 2) / f0 (no cancellation; both -> tau, 0 as f0 -> 0).
 // With `kick` (gradients gx, gy and a = tau_kick c0) the velocities first take the kick

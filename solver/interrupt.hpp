@@ -1,5 +1,5 @@
 #pragma once
-// SIGINT / SIGTERM as a request to stop (issue 7): the handler only sets a flag; the run loop
+// SIGINT / SIGTERM as a request to stop: the handler only sets a flag; the run loop
 // polls it once per step and ends the run cleanly, so no file is left half-written and the
 // cases a study finished keep their records.
 namespace kelvin {

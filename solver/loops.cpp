@@ -1,4 +1,4 @@
-// Tracer rings, the circulation quadrature and loop-resolution geometry (METHOD 4).
+// Tracer rings, the circulation quadrature and loop-resolution geometry (docs/method.md section 4).
 #include "solver/loops.hpp"
 
 #include <cmath>

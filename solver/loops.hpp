@@ -1,5 +1,5 @@
 #pragma once
-// Material loops carried by zero-mass tracers (METHOD 4, paper section 4, eqs. 4.1 and 4.5).
+// Material loops carried by zero-mass tracers (docs/method.md section 4, paper section 4, eqs. 4.1 and 4.5).
 // A ring of M tracers, sub-sampled every stride = M / M' points, gives the loop at M' points,
 // so one simulation yields every resolution of a study.
 #include <cstddef>
@@ -17,8 +17,8 @@ namespace kelvin {
 Tracers make_tracers(const std::vector<RingSpec>& specs);
 
 // C_M = sum_m (u_m + (f0/2) J X_m) . (X_{m+1} - X_{m-1}) / 2, indices cyclic over the
-// sub-sampled points (METHOD 4). With with_rotation = false the (f0/2) J X term is dropped
-// (negative control, METHOD 7 item 3).
+// sub-sampled points (docs/method.md section 4). With with_rotation = false the (f0/2) J X term is dropped
+// (negative control, docs/method.md section 7 item 3).
 double circulation(const Tracers& t, const Ring& ring, std::size_t M_sub, double f0,
                    bool with_rotation = true);
 

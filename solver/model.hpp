@@ -1,7 +1,7 @@
 #pragma once
 // What a particle method supplies to the integrators and diagnostics: a smoothed depth field
 // hbar(x) built from the massive particles, its analytic gradient at arbitrary points, and the
-// potential part of the energy. SPH (paper eqs. 3.2, 3.6, 3.7) and HPM (METHOD 2, eq. 5.3) both
+// potential part of the energy. SPH (paper eqs. 3.2, 3.6, 3.7) and HPM (docs/method.md section 2, eq. 5.3) both
 // implement it; the kick K(tau): u <- u - tau c0 grad hbar(X) is then method-independent.
 #include <cstddef>
 #include <cstdint>

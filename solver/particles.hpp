@@ -1,7 +1,7 @@
 #pragma once
 // Particle state as plain structures of arrays (STYLE: state apart from method).
-// Massive particles carry a fixed mass m_k = h0(a_k) dA (METHOD 2); tracers have zero mass,
-// their own position and velocity (METHOD 4, paper eq. 4.1), and are never spread.
+// Massive particles carry a fixed mass m_k = h0(a_k) dA (docs/method.md section 2); tracers have zero mass,
+// their own position and velocity (docs/method.md section 4, paper eq. 4.1), and are never spread.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -12,7 +12,7 @@ struct Particles {
   std::vector<double> x, y;  // positions [length]; massive particles are kept wrapped into the box
   std::vector<double> u, v;  // velocities [length/time]
   std::vector<double> m;     // masses [length^3] (depth x area); empty for tracers
-  // Massive particles once sorted for locality (System::sort_for_locality, issue 5): id[k] is
+  // Massive particles once sorted for locality (System::sort_for_locality): id[k] is
   // the lattice index of the particle now at position k. Empty: still in lattice order.
   std::vector<std::uint64_t> id;
 

@@ -1,5 +1,5 @@
 #pragma once
-// The rotating shallow-water equations in one type (METHOD.md section 1, paper section 6):
+// The rotating shallow-water equations in one type (docs/method.md section 1, paper section 6):
 //   Du/Dt = -f0 J u - c0 grad h,   Dh/Dt = -h div u,   J = [[0,-1],[1,0]].
 // Everything that knows the equations' parameters or the domain lives here; methods (SPH, HPM),
 // integrators and diagnostics are written against it.
@@ -19,13 +19,13 @@ struct Physics {
 
   // One revolution of the plane: angular velocity f0/2, so 2*pi/(f0/2) = 4*pi/f0. Infinite when f0 = 0.
   double revolution_period() const { return f0 != 0 ? 4 * std::numbers::pi / std::abs(f0) : INFINITY; }
-  // Rossby deformation radius L_R = sqrt(c0 H) / f0 (METHOD 6: L_R^2 = c0 H / f0^2).
+  // Rossby deformation radius L_R = sqrt(c0 H) / f0 (docs/method.md section 6: L_R^2 = c0 H / f0^2).
   double deformation_radius() const { return f0 != 0 ? std::sqrt(c0 * H) / std::abs(f0) : INFINITY; }
   // Linear gravity-wave speed sqrt(c0 H).
   double wave_speed() const { return std::sqrt(c0 * H); }
   double area() const { return L * L; }
 
-  // Fold a coordinate into [origin, origin + L) with floor (never truncation: METHOD 4).
+  // Fold a coordinate into [origin, origin + L) with floor (never truncation: docs/method.md section 4).
   // The first test is the common case of a particle still inside the box, where the floor
   // is 0 and x comes back unchanged: d = x - x0 in [0, L) implies fl(d / L) < 1.
   double wrap_x(double x) const { return wrap(x, x0); }

@@ -1,4 +1,4 @@
-// Potential-vorticity diagnostics (METHOD 5, paper section 4). See pv.hpp for the equations,
+// Potential-vorticity diagnostics (docs/method.md section 5, paper section 4). See pv.hpp for the equations,
 // the quadrature orders and the inside-test sweep.
 #include "solver/pv.hpp"
 

@@ -1,9 +1,9 @@
 #pragma once
-// Potential-vorticity diagnostics (METHOD 5, paper section 4; issue 4 item 1).
+// Potential-vorticity diagnostics (docs/method.md section 5, paper section 4).
 //
 // Per call, from the massive particles (positions X_k, velocities u_k, masses m_k) on an n x n
 // diagnostics grid, nodes x_ij = (x0 + i dx, y0 + j dx), dx = L / n, psi_ij the cubic B-spline
-// tensor product of METHOD 2 (the same spreading as HPM step 1):
+// tensor product of docs/method.md section 2 (the same spreading as HPM step 1):
 //   h_ij    = dx^-2 sum_k m_k psi_ij(X_k)                 gridded depth
 //   (hu)_ij = dx^-2 sum_k m_k u_k psi_ij(X_k)             mass-weighted gridded momentum
 //   u_ij    = (hu)_ij / h_ij
@@ -33,10 +33,10 @@
 //   grid      sum_ij h_ij f(q_ij) dx^2, the Eulerian counterpart.
 // Each is reported as (Q(t) - Q(0)) / Q(0). Q_{q^2} is dominated by the uniform background
 // f0^2 / H^2 times the mass, so its relative drift looks about (f0/H)^2 / <q'^2> times smaller
-// than the drift of the anomaly enstrophy (cf. METHOD 5 on the available energy).
+// than the drift of the anomaly enstrophy (cf. docs/method.md section 5 on the available energy).
 //
 // Stokes check per loop (ring r, each resolution M of ring.sample_M, or only the finest), with
-// C = kelvin::circulation (absolute velocity, METHOD 4) and w the winding number of the
+// C = kelvin::circulation (absolute velocity, docs/method.md section 4) and w the winding number of the
 // unwrapped loop polygon about a point, summed over the point's periodic images:
 //   particles:  S_p = sum_k w_k m_k q_k(0)    (q_k(0) materially conserved: paper eq. 4.4)
 //   grid:       S_g = sum_ij w_ij (zeta_ij + f0) dx^2
@@ -99,7 +99,7 @@ class SortedPoints {
   std::vector<std::size_t> idx_, count_;
 };
 
-// A closed polygon with unwrapped vertices (a ring of tracers, METHOD 4) and its winding
+// A closed polygon with unwrapped vertices (a ring of tracers, docs/method.md section 4) and its winding
 // numbers about the periodic images of a point set.
 class LoopPolygon {
  public:

@@ -18,7 +18,7 @@ struct DiagRow {
   double t = 0;
   double mass = 0;
   double kinetic = 0, potential = 0, energy = 0;
-  double energy_rel_error = 0;  // (H(t) - H(0)) / available energy (METHOD 5)
+  double energy_rel_error = 0;  // (H(t) - H(0)) / available energy (docs/method.md section 5)
   double px = 0, py = 0;        // linear momentum sum m u
   double angular = 0;           // angular momentum sum m (X x u) about the domain centre; NaN if periodic
   // max over EVERY step so far (not only the rows written) of |H - H(0)| / available energy:
@@ -82,7 +82,7 @@ struct RunRecord {
 // Called after every step with (steps done, steps total, simulated time).
 using ProgressFn = std::function<void(long, long, double)>;
 
-// Everything a run carries from one step to the next (checkpoint and restart, issue 7): the
+// Everything a run carries from one step to the next (checkpoint and restart): the
 // state after `step` completed steps, the quantities fixed at t = 0 and the rows recorded so
 // far. Integrator scratch (the gradient Strang caches for the next step's first kick) is not
 // part of it: it is recomputed from the same positions on restart, with the same bits.

@@ -1,5 +1,5 @@
 #pragma once
-// Writers for one run (issue 2 item 10): diagnostics.csv, circulation.csv, loops.csv and
+// Writers for one run: diagnostics.csv, circulation.csv, loops.csv and
 // summary.json in the output directory, plus the short table printed by `kelvin run`.
 // Everything is rendered in memory first; the files are then written through
 // write_files_atomic, so they appear whole or not at all.

@@ -1,5 +1,5 @@
 #pragma once
-// Field snapshots (issue 6): at chosen times, the gridded depth, velocity and PV of the
+// Field snapshots: at chosen times, the gridded depth, velocity and PV of the
 // particles on a plotting grid, and the particle and tracer positions. Filled by run_case (no
 // I/O there); written by snapshot_io.* as NetCDF (CF-style names and units) and as plain text
 // for gnuplot.

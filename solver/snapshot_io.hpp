@@ -1,5 +1,5 @@
 #pragma once
-// Writers for field snapshots (issue 6; the Snapshot itself is solver/snapshot.hpp, filled by
+// Writers for field snapshots (the Snapshot itself is solver/snapshot.hpp, filled by
 // run_case at the times of output.snapshots). Everything is rendered in memory, so the caller
 // writes the files atomically with its other outputs (write_files_atomic); nothing here
 // touches the disk except write_snapshot_netcdf.

@@ -1,5 +1,5 @@
 #pragma once
-// Linear stability bound of the time step (issue 7). Linearised about fluid at rest, every
+// Linear stability bound of the time step. Linearised about fluid at rest, every
 // method is a set of oscillators with omega(k)^2 = f0^2 + c0 H |k|^2 K(k), K the method's
 // transfer function; Strang, Verlet and the Yoshida sub-steps are leapfrog-like and stable for
 // omega dt < 2, RK4 for omega dt < 2 sqrt(2). So dt_max = c / omega_max with:

@@ -1,4 +1,4 @@
-# Study framework (issues 3 and 4): the convergence table and its writers, the study runner.
+# Study framework: the convergence table and its writers, the study runner.
 # Case and study files (*.toml) live beside this file.
 add_library(kelvin_study
   convergence.cpp

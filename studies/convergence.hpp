@@ -1,5 +1,5 @@
 #pragma once
-// The one convergence-table object (issue 3 items 2, 3, 7; ../shared/STYLE.md "One
+// The one convergence-table object (../shared/STYLE.md "One
 // convergence-table object", after deal.II's ConvergenceTable). For each (quantity, axis,
 // output time, variant) it holds the points (refinement value, error) and analyses them:
 // pairwise local orders, a least-squares order with its standard error, 95% confidence
@@ -49,7 +49,7 @@
 // Every dropped point keeps its reason, e.g. "at round-off floor (|e| = 3e-15 <= 1e-13)" or
 // "pre-asymptotic: local order 1.21 vs 1.99 for finer points".
 //
-// Gate (issue 3 item 7): within(fit, 1.8, 2.2) is true only for an asymptotic fit whose whole
+// Gate: within(fit, 1.8, 2.2) is true only for an asymptotic fit whose whole
 // 95% CI lies inside [1.8, 2.2]: two-sided, so an implausibly high order fails, and so does a
 // correct order whose CI is too wide to tell; and only with at least kMinDegreesOfFreedom = 2
 // degrees of freedom (4 points): with 3 points the residual has one degree of freedom, the t

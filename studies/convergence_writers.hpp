@@ -1,5 +1,5 @@
 #pragma once
-// Writers of the one convergence table (issue 3 item 3): errors.csv, fits.csv, Markdown,
+// Writers of the one convergence table: errors.csv, fits.csv, Markdown,
 // LaTeX (booktabs) and JSON, all from one ConvergenceTable, each analysed afresh by
 // ConvergenceTable::analyze() so every format shows the same numbers. Each returns the whole
 // file as a string; the caller writes it atomically (kelvin::write_files_atomic).

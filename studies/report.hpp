@@ -1,5 +1,5 @@
 #pragma once
-// `kelvin report` (issue 6): reports/README.md, generated from the study folders of reports/.
+// `kelvin report`: reports/README.md, generated from the study folders of reports/.
 //
 //   kelvin report [--reports DIR] [--out FILE] [-q]
 //

@@ -1,5 +1,5 @@
 #pragma once
-// `kelvin study SPEC ...` (issue 3 item 5). Cases are independent:
+// `kelvin study SPEC ...`. Cases are independent:
 //   kelvin study SPEC --list            the cases: index, hash, label, status (done / to run)
 //   kelvin study SPEC --count           how many cases (for make / job arrays)
 //   kelvin study SPEC --case I --out D  run case I (or reuse its record) into D's work folder

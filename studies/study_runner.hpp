@@ -1,5 +1,5 @@
 #pragma once
-// Running a study (issue 3 item 5): every case is independent. A case's record is stored as
+// Running a study: every case is independent. A case's record is stored as
 // <work>/<config hash>.json the moment it finishes (atomically), so an interrupted study
 // resumes, and cases can run in any order or in parallel (make -j, GNU parallel, job arrays).
 // A record is reused only when it was made by the same binary (its content hash) on the same

@@ -1,5 +1,5 @@
 #pragma once
-// Study specification files (issue 3 item 1): a study is a recipe over cases. A study file is
+// Study specification files: a study is a recipe over cases. A study file is
 // TOML in the same spirit as case files:
 //
 //   [study]            name, title, description, case (base case file, relative to this file),
@@ -113,7 +113,7 @@ struct ReferenceSpec {
   double revolutions = 3;
 };
 
-// The work-precision table (issue 5): the errors come from the study's cases (ring 0 sub-sampled
+// The work-precision table: the errors come from the study's cases (ring 0 sub-sampled
 // to every M: the tracers are passive, so the sub-sampled error is the error of a ring of M
 // tracers), the cost from a timing case per (variant, N, M) that carries exactly M tracers.
 struct WorkPrecisionSpec {

@@ -1,5 +1,5 @@
 #pragma once
-// The work-precision table (issue 5; its figure, issue 6): for every (N, M) of a study with an
+// The work-precision table (its figure): for every (N, M) of a study with an
 // M and an N axis and a [work_precision] table (studies/resolution.toml), the error and the
 // cost side by side, so a user can choose a resolution for a target accuracy.
 //

@@ -15,7 +15,7 @@ function(kelvin_test name label)
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
-# The same correctness tests on two threads (issue 5: they must pass on one and two), run one
+# The same correctness tests on two threads (they must pass on one and two), run one
 # at a time so that the two threads have the two cores.
 function(kelvin_test_two_threads name)
   gtest_discover_tests(${name} TEST_PREFIX "threads2." PROPERTIES LABELS threads2

@@ -1,4 +1,4 @@
-// The cubic B-spline of METHOD 2: partition of unity, exact reproduction of linear functions,
+// The cubic B-spline of docs/method.md section 2: partition of unity, exact reproduction of linear functions,
 // derivative against finite differences, and the stencil against the closed form.
 #include <gtest/gtest.h>
 

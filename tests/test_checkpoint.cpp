@@ -1,4 +1,4 @@
-// Checkpoint and restart (issue 7): a run continued from a checkpoint ends with every recorded
+// Checkpoint and restart: a run continued from a checkpoint ends with every recorded
 // row, every snapshot and every rendered output bitwise equal to the uninterrupted run's, for
 // HPM and SPH, Strang (whose cached gradient is recomputed after a restart) and the other
 // integrators; checkpoints of another configuration or binary, truncated or corrupt ones are
@@ -177,7 +177,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Variant{"hpm_verlet", {"time.integrator=verlet"}},
                       Variant{"sph_cubic_spline_strang", {"method.name=sph", "sph.kernel=cubic_spline"}},
                       Variant{"sph_wendland_rk4", {"method.name=sph", "time.integrator=rk4"}},
-                      // Sorting for locality (issue 5): a sort before every step, and RK4 (whose
+                      // Sorting for locality: a sort before every step, and RK4 (whose
                       // stage state copies the masses) sorted every 7 steps.
                       Variant{"hpm_strang_sorted_every_step", {"hpm.sort_every=1"}},
                       Variant{"hpm_rk4_sorted_every_7", {"time.integrator=rk4", "hpm.sort_every=7"}}),
@@ -477,7 +477,7 @@ TEST_F(CheckpointCli, ForeignCheckpointIsNeverDeleted) {
 namespace kelvin {
 namespace {
 
-// Sorting the massive particles by cell (hpm.sort_every, issue 5) reorders sums and nothing
+// Sorting the massive particles by cell (hpm.sort_every) reorders sums and nothing
 // else: the run agrees with an unsorted one to round-off, snapshots list the particles in
 // lattice order (the masses, fixed per particle, bitwise), and PV q_k(0) follows the particles.
 TEST(Sorting, ChangesOnlyRoundOff) {

@@ -1,7 +1,7 @@
-// Kelvin's circulation theorem on the reference case (METHOD 4 and 6; paper Fig. 5.2):
+// Kelvin's circulation theorem on the reference case (docs/method.md section 4 and 6; paper Fig. 5.2):
 // at T = 3 revolutions e_M falls by a factor 4 per doubling of M from 100 to 3200; it is
 // insensitive to dt (the time-discrete scheme conserves circulation exactly, only the loop
-// quadrature in M is left); and every negative control of METHOD 7 items 1-4 breaks it.
+// quadrature in M is left); and every negative control of docs/method.md section 7 items 1-4 breaks it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,7 +16,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 RunConfig reference_case() {
-  RunConfig c;  // defaults are METHOD 6: 128^2 particles, 32^2 grid, alpha = 2 dx, dt = 0.01
+  RunConfig c;  // defaults are docs/method.md section 6: 128^2 particles, 32^2 grid, alpha = 2 dx, dt = 0.01
   RingSpec r;
   r.M = 3200;
   r.sample_M = {100, 200, 400, 800, 1600, 3200};
@@ -81,7 +81,7 @@ TEST(Circulation, TranslationByHalfPeriodChangesNothing) {
   for (const auto& [M, err] : reference_errors()) EXPECT_NEAR(e.at(M), err, 1e-9 * std::abs(err) + 1e-13) << M;
 }
 
-// Each switch of METHOD 7 items 1-4 visibly breaks second-order convergence. Wrapped tracers
+// Each switch of docs/method.md section 7 items 1-4 visibly breaks second-order convergence. Wrapped tracers
 // only matter when the loop crosses the boundary, so that control runs on the translated case.
 TEST(Circulation, NegativeControlsBreakIt) {
   const double finest = std::abs(reference_errors().at(3200));

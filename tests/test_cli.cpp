@@ -1,4 +1,4 @@
-// The `kelvin` command end to end (issue 2 item 10): bad case files and overrides give a
+// The `kelvin` command end to end: bad case files and overrides give a
 // message naming the key, a non-zero exit and no output directory; a tiny good run writes
 // diagnostics.csv, circulation.csv, loops.csv and summary.json with the documented headers.
 // KELVIN_EXE (the built binary) and KELVIN_SOURCE_DIR come from tests/CMakeLists.txt.

@@ -1,4 +1,4 @@
-// Case files (config_io): the reference case resolves as METHOD.md section 6, pi expressions,
+// Case files (config_io): the reference case resolves as docs/method.md section 6, pi expressions,
 // --set overrides, the documentation table, canonical JSON and hash, and every kind of bad
 // input rejected with a ConfigError that names the key and what is allowed.
 #include <gtest/gtest.h>

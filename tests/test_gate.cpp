@@ -1,4 +1,4 @@
-// The CI gate (issue 3 item 7; CTest label "gate"): the shipped circulation study at smoke size
+// The CI gate (CTest label "gate"): the shipped circulation study at smoke size
 // (T = 3 revolutions, M = 100 ... 1600) must give an asymptotic fit whose 95% confidence
 // interval lies inside [1.8, 2.2], two-sided; and the shipped controls study, through the same
 // gate, must fail every negative control (wrapped tracers where the loop crosses the boundary)

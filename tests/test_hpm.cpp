@@ -1,4 +1,4 @@
-// HPM building blocks (METHOD 2, paper section 5): spreading conserves mass, smoothing is the
+// HPM building blocks (docs/method.md section 2, paper section 5): spreading conserves mass, smoothing is the
 // Fourier symbol 1/(1 + alpha^2 |k|^2), the gradient is that of the interpolant, and the force
 // is exactly -grad H (eq. 5.3).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Potential-vorticity diagnostics (METHOD 5, paper section 4; solver/pv.hpp): uniform PV at
+// Potential-vorticity diagnostics (docs/method.md section 5, paper section 4; solver/pv.hpp): uniform PV at
 // rest, the spectral curl against Taylor-Green to the B-spline smoothing error, the scanline
 // winding numbers against brute force (periodic images, loops across the boundary and longer
 // than L, self-intersecting and clockwise loops), the Stokes check on the reference case, a
@@ -254,7 +254,7 @@ TEST(Pv, ScanlineWindingMatchesBruteForceWithPeriodicImages) {
   }
 }
 
-// Stokes at t = 0 on the reference case (METHOD 6: 128^2 particles, HPM grid 32) with a circle
+// Stokes at t = 0 on the reference case (docs/method.md section 6: 128^2 particles, HPM grid 32) with a circle
 // of M = 400, radius 1, checked against the quadrature errors of pv.hpp:
 //  particles: S_p counts whole lattice cells, so its boundary error is (to leading order) the
 //    relative area error e_cells = (inside dA - A) / A of the cells counted, first order in dp;

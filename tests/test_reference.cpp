@@ -1,4 +1,4 @@
-// The Eulerian reference solver (reference/, issue 4 item 2): convergence in space (spectral)
+// The Eulerian reference solver (reference/): convergence in space (spectral)
 // and time (fourth order), conservation of mass (bitwise) and energy (to the time error), the
 // linear inertia-gravity wave frequency with and without the smoothed pressure, exact
 // geostrophic steady states, exact hyperviscous decay, the two-vortex initial state,

@@ -1,4 +1,4 @@
-// Numerical faults and interruptions (issue 7): a run that blows up stops with a message naming
+// Numerical faults and interruptions: a run that blows up stops with a message naming
 // the step and time, keeps the diagnostics recorded so far and marks them incomplete; a time
 // step above the linear stability bound is refused (unless forced) before anything is written;
 // SIGINT / SIGTERM end a run with its partial outputs marked incomplete, and end a study with
@@ -89,8 +89,8 @@ TEST_F(Robustness, InterruptRequestEndsTheRunCleanly) {
 
 TEST_F(Robustness, SigintDuringARunLeavesIncompleteOutputs) {
   const fs::path out = dir_ / "sigint";
-  // The reference case run to T = 60 revolutions takes about 4 s (to 15, under 1 s since the
-  // kernels of issue 5: too close to the signal); SIGINT after 0.7 s.
+  // The reference case run to T = 60 revolutions takes about 4 s (to 15, under 1 s with the
+  // SIMD kernels: too close to the signal); SIGINT after 0.7 s.
   const auto r = kelvin_raw("timeout --preserve-status -s INT 0.7 " + shell_quote(KELVIN_EXE) + " run " + ref() +
                             " --out " + shell_quote(out.string()) + " --set output.revolutions=[3,6,60] -q");
   EXPECT_EQ(r.exit_code, 130) << r.err;
@@ -128,7 +128,7 @@ TEST_F(Robustness, SigtermDuringAStudyKeepsFinishedCasesAndResumes) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Input files and output paths (issue 7, "Input").
+// Input files and output paths ("Input").
 
 namespace {
 struct BadFile {

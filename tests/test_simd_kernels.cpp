@@ -260,7 +260,7 @@ TEST(SimdKernels, NonFinitePositionsThrowOnEveryTarget) {
   }
 }
 
-// The rotation sweep (rotate_kernel.hpp) against the plain formulas of METHOD 3, one particle
+// The rotation sweep (rotate_kernel.hpp) against the plain formulas of docs/method.md section 3, one particle
 // at a time: |difference| <= 4 eps of the terms' magnitudes (each output is two products and at
 // most two sums, rounded once or twice each), and bitwise equal between AVX2 and AVX-512.
 TEST(SimdKernels, RotationSweepMatchesThePlainFormulas) {

@@ -1,4 +1,4 @@
-// Snapshot writers (issue 6): the NetCDF file read back with the netCDF C API (values,
+// Snapshot writers: the NetCDF file read back with the netCDF C API (values,
 // attributes, the (y, x) transposition of kelvin's i*n + j grids), the gnuplot text files,
 // and the folding of an unwrapped loop into the periodic box (pieces all inside the box, the
 // polyline broken where it crosses the boundary, the interior's area kept).

@@ -1,4 +1,4 @@
-// Property tests of the SPH kernels (paper section 3: psi in eqs. 3.2, 3.6, 3.7; METHOD 2):
+// Property tests of the SPH kernels (paper section 3: psi in eqs. 3.2, 3.6, 3.7; docs/method.md section 2):
 // unit 2-D integral, zero net gradient, radial symmetry, compact support, and F = W'(r)/r
 // against finite differences of W. One typed suite runs every kernel at several hs.
 #include <gtest/gtest.h>

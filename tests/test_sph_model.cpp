@@ -1,5 +1,5 @@
 // Tests of SphModel and CellList (paper section 3: depth eq. 3.2, force eq. 3.6, energy eq. 3.7;
-// METHOD 2). A 16 x 16 jittered lattice with non-uniform masses, in the doubly periodic box
+// docs/method.md section 2). A 16 x 16 jittered lattice with non-uniform masses, in the doubly periodic box
 // (some positions deliberately unwrapped, the lattice straddling the boundary) and in free space:
 //   (a) cell-list sums equal brute force and an explicit sum over periodic images;
 //   (b) force = -grad H: finite differences of the potential energy equal c0 m_k grad hbar(X_k);

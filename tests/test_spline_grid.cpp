@@ -1,4 +1,4 @@
-// The SIMD kernels of the spline grid (spline_grid.cpp, issue 5) against plain reference loops:
+// The SIMD kernels of the spline grid (spline_grid.cpp) against plain reference loops:
 // spreading through the register window (every column offset iy mod 4, runs of points in one
 // cell, neighbouring cells, points outside the box, a remainder after the blocks of four) and
 // the gathers four points at a time (the same values as one point at a time, bitwise).

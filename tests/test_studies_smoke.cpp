@@ -1,4 +1,4 @@
-// The pv and resolution studies at smoke size (issue 4 item 5): the shipped study files, run
+// The pv and resolution studies at smoke size: the shipped study files, run
 // in-process with records in a temporary folder, in a few seconds.
 //   pv:         no particle leaves the loop, the error of the gridded depth against the stored
 //               Eulerian reference falls as N grows, and the Stokes check holds to the quadrature

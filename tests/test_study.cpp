@@ -1,4 +1,4 @@
-// The study framework (issue 3): study files are validated with messages that name the problem
+// The study framework: study files are validated with messages that name the problem
 // (and the CLI then exits 2 writing nothing); cases expand in a fixed order with distinct hashes;
 // records are stored as cases finish and reused on a rerun, recomputed when unreadable; merging
 // refuses missing cases; and the CLI's --list / --case / --merge path gives the same tables as

@@ -36,7 +36,7 @@ struct Sim {
   }
 };
 
-// The reference case of METHOD 6 at reduced size: n_side^2 particles on a grid^2 HPM grid.
+// The reference case of docs/method.md section 6 at reduced size: n_side^2 particles on a grid^2 HPM grid.
 inline RunConfig small_two_vortex(int n_side = 64, int grid = 16) {
   RunConfig c;
   c.n_side = n_side;

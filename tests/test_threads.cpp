@@ -1,4 +1,4 @@
-// Threads (issue 5, determinism): spreading with per-thread grids summed in chunk order is
+// Threads (determinism): spreading with per-thread grids summed in chunk order is
 // bitwise reproducible for a given thread count and agrees across thread counts to round-off;
 // gathers and the element-wise integrator loops do not depend on the thread count at all.
 // Without OpenMP (KELVIN_OPENMP=OFF) the multi-thread tests are skipped.

@@ -1,7 +1,7 @@
 // A small plane inertia-gravity wave in HPM oscillates at the frequency of the linear dispersion
 // relation of the discrete smoothed system,
 //     omega^2 = f0^2 + c0 H |k|^2 K(k).
-// Derivation of K (METHOD 2 steps 1-4, linearised about a uniform lattice): spreading a density
+// Derivation of K (docs/method.md section 2 steps 1-4, linearised about a uniform lattice): spreading a density
 // mode e^{ik.x} with the tensor B-spline multiplies it by T(k) = prod_d sinc^4(k_d dx / 2)
 // (sinc z = sin z / z: the Fourier transform of B(x/dx)/dx); sampling on the grid keeps the
 // mode; smoothing multiplies by 1/(1 + alpha^2 |k|^2); interpolating back with psi multiplies by

@@ -1,4 +1,4 @@
-// The work-precision table (issue 5): the cost attribution (timing run's wall per step times
+// The work-precision table: the cost attribution (timing run's wall per step times
 // the steps to T), the rows built from study and timing records, the cheapest choice for a
 // target error, the writers (JSON round trip, CSV and plot shapes), and the premise of the
 // attribution: a ring of M tracers sub-sampled from a finer ring has exactly the error of a ring

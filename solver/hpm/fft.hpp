@@ -1,6 +1,6 @@
 #pragma once
 // RAII wrapper for a 2-D real-to-complex / complex-to-real FFTW plan pair on an n x n grid,
-// made once (METHOD 2 step 2: smoothing in Fourier space) and reused every step.
+// made once (docs/method.md section 2 step 2: smoothing in Fourier space) and reused every step.
 // Plans use FFTW_ESTIMATE: FFTW_MEASURE may pick different algorithms from run to run, and
 // results must be bitwise reproducible for a given configuration (brief: determinism).
 #include <fftw3.h>

@@ -1,5 +1,5 @@
 // HPM field evaluation: spread -> smooth -> interpolate / analytic gradient (paper section 5,
-// METHOD 2). See hpm_model.hpp for the equations.
+// docs/method.md section 2). See hpm_model.hpp for the equations.
 #include "solver/hpm/hpm_model.hpp"
 
 #include <algorithm>

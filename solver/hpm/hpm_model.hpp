@@ -1,5 +1,5 @@
 #pragma once
-// The Hamiltonian Particle-Mesh method (paper section 5; METHOD 2), as the phases of one
+// The Hamiltonian Particle-Mesh method (paper section 5; docs/method.md section 2), as the phases of one
 // field evaluation:
 //   1. spread:      h_ij = dx^-2 sum_k m_k psi_ij(X_k)            (sum_ij h_ij dx^2 = total mass)
 //   2. smooth:      g = S h,  S = (1 - alpha^2 Lap)^-1, symbol 1 / (1 + alpha^2 |k|^2)

@@ -1,4 +1,4 @@
-# Figures of the pv-ppc study (issue 4 item 3, axis b): the fixed 32^2 HPM grid and alpha = 2 dx
+# Figures of the pv-ppc study (axis b): the fixed 32^2 HPM grid and alpha = 2 dx
 # of studies/two_vortex.toml, with N = 64^2, 128^2, 256^2 particles (4, 16, 64 per cell).
 #   gnuplot -e "dir='reports/pv-ppc'" studies/figures/pv-ppc.gp [-e "T=3"]
 # The same figures as pv.gp (which this loads; see there for what each shows), from the same

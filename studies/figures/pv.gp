@@ -1,4 +1,4 @@
-# Figures of the pv study (issue 4 item 3, axis a: N = 32^2 ... 512^2 particles, HPM grid N/4,
+# Figures of the pv study (axis a: N = 32^2 ... 512^2 particles, HPM grid N/4,
 # alpha = 2 dx); pv-ppc.gp loads this script for axis b (a fixed grid, 4 ... 64 per cell).
 #   gnuplot -e "dir='reports/pv'" studies/figures/pv.gp [-e "T=3"]
 # Reads dir/plot_index.dat and dir/plot_data.dat (the convergence series on the N axis, at T,

@@ -1,4 +1,4 @@
-# Figures of the resolution study (issue 4 item 4): does second order in M survive coarse
+# Figures of the resolution study: does second order in M survive coarse
 # particle resolution? Circulation orders in M for each N = 32^2 ... 512^2 (HPM grid N/4, 16
 # particles per cell, alpha = 2 dx) at T = 3 and 6 revolutions.
 #   gnuplot -e "dir='reports/resolution'" studies/figures/resolution.gp [-e "T=3"]
@@ -194,7 +194,7 @@ plot \
   NaN with points pt 2 ps 2.0 lw 2 lc rgb "black" title (any_excl > 0 ? "crosses: disordered run, excluded from every fit" : "")
 unset output
 
-# ------------------------------------------------------------------ work precision (issue 5)
+# ------------------------------------------------------------------ work precision
 # With [work_precision] in the study file, the study also wrote work_precision.dat.
 reset
 # (Not `load` inside an if block: gnuplot refuses the loaded script's one-line ifs there.)

@@ -1,4 +1,4 @@
-# The work-precision figure (issues 5 and 6): the circulation error |e_M| against the cost of
+# The work-precision figure: the circulation error |e_M| against the cost of
 # reaching T, log-log, one curve per particle count N, the points labelled by M; one panel per
 # output time (at most two: the first and the last).
 #   gnuplot -e "dir='reports/resolution'" studies/figures/work_precision.gp
