@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "solver/hash.hpp"
+#include "solver/simd/dispatch.hpp"
 #include "solver/threads.hpp"
 #include "solver/atomic_file.hpp"
 #include "solver/config_io.hpp"
@@ -339,6 +340,8 @@ std::optional<CaseRecord> load_case_record(const std::filesystem::path& work, co
     if (r.hash != c.hash || r.binary != binary_hash()) return std::nullopt;  // another build: recompute
     // Another thread count: spreading sums in another order, so the bits differ (threads.hpp).
     if (r.provenance.value("threads", 1) != solver_threads()) return std::nullopt;
+    // Another SIMD target (KELVIN_SIMD): SSE2 rounds without FMA, so the bits differ too.
+    if (r.provenance.value("simd_target", std::string()) != simd::target_name()) return std::nullopt;
     r.label = c.label;  // labels are presentation, not identity
     r.variant = c.variant;
     r.role = c.role;
@@ -467,6 +470,7 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
   table.set_provenance("flags", prov.flags);
   table.set_provenance("build_type", prov.build_type);
   table.set_provenance("threads", std::to_string(prov.threads));
+  table.set_provenance("simd_target", simd::target_name());
   table.set_provenance("date", prov.date);
   table.set_provenance("host", prov.host);
   table.set_provenance("binary", binary_hash());

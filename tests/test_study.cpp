@@ -9,6 +9,7 @@
 
 #include "cli_support.hpp"
 #include "solver/provenance.hpp"
+#include "solver/simd/dispatch.hpp"
 #include "studies/study_runner.hpp"
 #include "studies/study_spec.hpp"
 #include "solver/loops.hpp"
@@ -242,6 +243,15 @@ TEST_F(Study, RecordsAreStoredReusedAndMergedFits) {
   EXPECT_EQ(again.circulation.size(), recs[2].circulation.size());
   for (std::size_t i = 0; i < again.circulation.size(); ++i)
     EXPECT_EQ(again.circulation[i].rel_error, recs[2].circulation[i].rel_error);  // bit for bit through JSON
+  // A record made with other SIMD kernels (KELVIN_SIMD) has other bits: recomputed, not reused.
+  const kelvin::simd::Target chosen = kelvin::simd::target();
+  for (kelvin::simd::Target t : kelvin::simd::usable_targets()) {
+    if (t == chosen) continue;
+    kelvin::simd::force_target(t);
+    EXPECT_FALSE(load_case_record(work, cases[2])) << "reused across SIMD targets: " << kelvin::simd::target_name(t);
+  }
+  kelvin::simd::force_target(chosen);
+  EXPECT_TRUE(load_case_record(work, cases[2]));
   // A damaged record is recomputed, not trusted.
   kelvin::testing::write_text(work / (cases[3].hash + ".json"), "{ not json");
   run_or_load_case(cases[3], work, prov, &computed);
