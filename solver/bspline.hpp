@@ -50,22 +50,31 @@ struct CubicBSpline {
   // from expanding the four pieces above: w0 = (1-t)^3/6, w1 = 2/3 - t^2 + t^3/2,
   // w2 = 1/6 + t/2 + t^2/2 - t^3/2, w3 = t^3/6. The columns of C1..C3 sum to zero and C0's to
   // one, so sum_j w_j = 1 and sum_j dw_j = 0 up to round-off.
+  // The coefficients, element j for node j (kD1 = 2 C2, kD2 = 3 C3: the derivative's).
+  static constexpr double kC0[4] = {1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0};
+  static constexpr double kC1[4] = {-0.5, 0.0, 0.5, 0.0};
+  static constexpr double kC2[4] = {0.5, -1.0, 0.5, 0.0};
+  static constexpr double kC3[4] = {-1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0};
+  static constexpr double kD1[4] = {1.0, -2.0, 1.0, 0.0};
+  static constexpr double kD2[4] = {-0.5, 1.5, -1.5, 0.5};
   // Always inlined: the kernels of every SIMD target (solver/simd/dispatch.hpp) compile it for
-  // their own instruction set, and no out-of-line copy exists for the linker to share.
+  // their own instruction set, and no out-of-line copy exists for the linker to share. So no
+  // call passes a v4d by value, and GCC's note that a baseline build would return it in memory
+  // rather than in an AVX register (-Wpsabi) concerns no code that exists.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
   [[gnu::always_inline]] static v4d weights4(double t) {
-    constexpr v4d C0 = {1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0, 0.0};
-    constexpr v4d C1 = {-0.5, 0.0, 0.5, 0.0};
-    constexpr v4d C2 = {0.5, -1.0, 0.5, 0.0};
-    constexpr v4d C3 = {-1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0};
+    constexpr v4d C0 = {kC0[0], kC0[1], kC0[2], kC0[3]}, C1 = {kC1[0], kC1[1], kC1[2], kC1[3]};
+    constexpr v4d C2 = {kC2[0], kC2[1], kC2[2], kC2[3]}, C3 = {kC3[0], kC3[1], kC3[2], kC3[3]};
     return C0 + t * (C1 + t * (C2 + t * C3));
   }
   [[gnu::always_inline]] static void weights4(double t, v4d& w, v4d& dw) {
-    constexpr v4d C1 = {-0.5, 0.0, 0.5, 0.0};
-    constexpr v4d D1 = {1.0, -2.0, 1.0, 0.0};     // 2 C2
-    constexpr v4d D2 = {-0.5, 1.5, -1.5, 0.5};    // 3 C3
+    constexpr v4d C1 = {kC1[0], kC1[1], kC1[2], kC1[3]};
+    constexpr v4d D1 = {kD1[0], kD1[1], kD1[2], kD1[3]}, D2 = {kD2[0], kD2[1], kD2[2], kD2[3]};
     w = weights4(t);
     dw = C1 + t * (D1 + t * D2);
   }
+#pragma GCC diagnostic pop
 
   // Stencil for a point at grid coordinate s = (x - x_first_node) / dx: the first of the four
   // nodes is i0 = floor(s) - 1, and w[j] = B(s - (i0 + j)), dw[j] = B'(s - (i0 + j)).

@@ -1,6 +1,6 @@
 // The rotation sweep's kernel (rotate_kernel.hpp), compiled once per SIMD target: eight
-// particles as one v8d with AVX-512, four as one v4d elsewhere (a v8d of two ymm registers
-// spills on AVX2); the same operations lane by lane on every target.
+// particles as one v8d with AVX-512, four as one v4d with AVX2 (a v8d of two ymm registers
+// spills there), two as one v2d on the baseline; the same operations lane by lane on every target.
 #include "solver/rotate_kernel.hpp"
 
 #include "solver/simd/simd.hpp"
@@ -14,11 +14,18 @@ using vd = v8d;
 using vl = v8l;
 inline vd loadw(const double* p) { return load8(p); }
 inline void storew(double* p, vd v) { store8(p, v); }
-#else
+#elif defined(__AVX2__)
 using vd = v4d;
 using vl = v4l;
 inline vd loadw(const double* p) { return load4(p); }
 inline void storew(double* p, vd v) { store4(p, v); }
+#else
+// The baseline: two particles per native 16-byte vector (a v4d there is lowered through the
+// stack: GCC splits it, but its broadcasts and compares go through memory).
+using vd = simd::v2d;
+using vl = simd::v2l;
+inline vd loadw(const double* p) { return *reinterpret_cast<const simd::v2du*>(p); }
+inline void storew(double* p, vd v) { *reinterpret_cast<simd::v2du*>(p) = v; }
 #endif
 constexpr std::size_t kW = sizeof(vd) / sizeof(double);
 

@@ -1,7 +1,8 @@
 #pragma once
 // The sweep of integrators.cpp's rotate_set (METHOD 3's exact inertial-circle flow, with the
 // kick before it and the periodic fold after it fused into one pass over the particles) as a
-// SIMD kernel compiled once per target (solver/simd/dispatch.hpp), 8 (AVX-512) or 4 particles at a time.
+// SIMD kernel compiled once per target (solver/simd/dispatch.hpp), 8 (AVX-512), 4 (AVX2) or 2
+// (baseline) particles at a time.
 // integrators.cpp calls rotate_range and rotate_sweep below; they run the chosen target's copy.
 #include <cstddef>
 
@@ -18,7 +19,7 @@ struct RotateCoeffs {
   double L, x0, y0;      // the box, when wrapping
 };
 
-// One target's kernel: range[Kick][Wrap](i0, i1, ...) updates particles [i0, i1), w = 8 or 4 at a
+// One target's kernel: range[Kick][Wrap](i0, i1, ...) updates particles [i0, i1), w = 8, 4 or 2 at a
 // time from i0; the last (i1 - i0) mod w go through the same w-wide code, padded with copies
 // of the last particle, so every particle takes the same operations whatever the ranges. With
 // Wrap, true when some new coordinate lay more than one box outside (or was NaN): the caller then

@@ -5,6 +5,7 @@
 // reference these kernels are tested against.
 #include <cmath>
 #include <cstddef>
+#include <array>
 #include <cstring>
 
 #ifdef _OPENMP
@@ -56,10 +57,10 @@ bool interpolate(const GridGeometry& g, const double* gp, const double* x, const
   return each_point(
       g, x, y, N,
       [&](std::ptrdiff_t k, std::size_t off, double tx, double ty) {
-        const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
+        const Row wx = row_weights(tx), wy = row_weights(ty);
         const double* base = gp + off;
-        const v4d r = wx[0] * load4(base) + wx[1] * load4(base + np) + wx[2] * load4(base + 2 * np) +
-                      wx[3] * load4(base + 3 * np);
+        const Row r = wx[0] * load_row(base) + wx[1] * load_row(base + np) + wx[2] * load_row(base + 2 * np) +
+                      wx[3] * load_row(base + 3 * np);
         out[k] = hsum(r * wy);
       },
       [&](std::ptrdiff_t k) { out[k] = NAN; });
@@ -71,11 +72,11 @@ bool interpolate2(const GridGeometry& g, const double* ap, const double* bp, con
   return each_point(
       g, x, y, N,
       [&](std::ptrdiff_t k, std::size_t off, double tx, double ty) {
-        const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
-        v4d ra = wx[0] * load4(ap + off), rb = wx[0] * load4(bp + off);
+        const Row wx = row_weights(tx), wy = row_weights(ty);
+        Row ra = wx[0] * load_row(ap + off), rb = wx[0] * load_row(bp + off);
         for (std::size_t i = 1; i < 4; ++i) {
-          ra += wx[i] * load4(ap + off + i * np);
-          rb += wx[i] * load4(bp + off + i * np);
+          ra += wx[i] * load_row(ap + off + i * np);
+          rb += wx[i] * load_row(bp + off + i * np);
         }
         hsum2(ra * wy, rb * wy, a[k], b[k]);
       },
@@ -89,16 +90,16 @@ bool interpolate2(const GridGeometry& g, const double* ap, const double* bp, con
 namespace {
 
 struct GradTerms {
-  v4d px, py;
+  Row px, py;
 };
 
 inline GradTerms grad_terms(const double* base, std::size_t np, double tx, double ty) {
-  v4d wx, dwx, wy, dwy;
-  CubicBSpline::weights4(tx, wx, dwx);
-  CubicBSpline::weights4(ty, wy, dwy);
-  const v4d r0 = load4(base), r1 = load4(base + np), r2 = load4(base + 2 * np), r3 = load4(base + 3 * np);
-  const v4d ax = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
-  const v4d ay = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
+  Row wx, dwx, wy, dwy;
+  row_weights(tx, wx, dwx);
+  row_weights(ty, wy, dwy);
+  const Row r0 = load_row(base), r1 = load_row(base + np), r2 = load_row(base + 2 * np), r3 = load_row(base + 3 * np);
+  const Row ax = dwx[0] * r0 + dwx[1] * r1 + dwx[2] * r2 + dwx[3] * r3;
+  const Row ay = wx[0] * r0 + wx[1] * r1 + wx[2] * r2 + wx[3] * r3;
   return {ax * wy, ay * dwy};
 }
 
@@ -125,25 +126,28 @@ bool gradient(const GridGeometry& g, const double* gp, const double* x, const do
   const auto blocks = static_cast<std::ptrdiff_t>(N / 4);
   const std::size_t np = static_cast<std::size_t>(g.np);
   const double inv_dx = g.inv_dx;
-  const v4d nan4 = {NAN, NAN, NAN, NAN};
+  const Row nan4 = load_row(std::array<double, 4>{NAN, NAN, NAN, NAN}.data());
   bool bad = false;
   // One block of four points whose stencils are known. With AVX-512 two points share one v8d;
-  // elsewhere each point is one v4d (grad_terms): lane for lane the same arithmetic.
-  auto block = [&](std::size_t k0, unsigned good, const std::size_t off[4], v4d tx, v4d ty) {
-    if (kPairStencils && good == 0xFu) {
-      v8d px01, py01, px23, py23;
-      grad_terms2(gp + off[0], gp + off[1], np, spread_lanes<0, 1>(tx), spread_lanes<0, 1>(ty), px01, py01);
-      grad_terms2(gp + off[2], gp + off[3], np, spread_lanes<2, 3>(tx), spread_lanes<2, 3>(ty), px23, py23);
-      const v8d s = pair_sums(px01, px23, py01, py23) * inv_dx;
-      store4(gx + k0, low(s));
-      store4(gy + k0, high(s));
-      if (ku) {
-        store4(ku + k0, load4(ku + k0) - ka * low(s));
-        store4(kv + k0, load4(kv + k0) - ka * high(s));
+  // elsewhere each point is one Row (grad_terms; simd.hpp): lane for lane the same arithmetic.
+  // tx, ty: Lanes4 (generic, so that the pair path is compiled only where it exists).
+  auto block = [&](std::size_t k0, unsigned good, const std::size_t off[4], auto tx, auto ty) {
+    if constexpr (kPairStencils) {
+      if (good == 0xFu) {
+        v8d px01, py01, px23, py23;
+        grad_terms2(gp + off[0], gp + off[1], np, spread_lanes<0, 1>(tx), spread_lanes<0, 1>(ty), px01, py01);
+        grad_terms2(gp + off[2], gp + off[3], np, spread_lanes<2, 3>(tx), spread_lanes<2, 3>(ty), px23, py23);
+        const v8d s = pair_sums(px01, px23, py01, py23) * inv_dx;
+        store4(gx + k0, low(s));
+        store4(gy + k0, high(s));
+        if (ku) {
+          store4(ku + k0, load4(ku + k0) - ka * low(s));
+          store4(kv + k0, load4(kv + k0) - ka * high(s));
+        }
+        return true;
       }
-      return true;
     }
-    v4d px[4], py[4];
+    Row px[4], py[4];
     bool ok = true;
     for (int p = 0; p < 4; ++p) {
       if (!(good >> p & 1u)) {
@@ -155,12 +159,12 @@ bool gradient(const GridGeometry& g, const double* gp, const double* x, const do
       px[p] = t.px;
       py[p] = t.py;
     }
-    const v4d sx = transpose4_sums(px) * inv_dx, sy = transpose4_sums(py) * inv_dx;
-    store4(gx + k0, sx);
-    store4(gy + k0, sy);
+    const Row sx = inv_dx * transpose4_sums(px), sy = inv_dx * transpose4_sums(py);
+    store_row(gx + k0, sx);
+    store_row(gy + k0, sy);
     if (ku) {
-      store4(ku + k0, load4(ku + k0) - ka * sx);
-      store4(kv + k0, load4(kv + k0) - ka * sy);
+      store_row(ku + k0, load_row(ku + k0) - ka * sx);
+      store_row(kv + k0, load_row(kv + k0) - ka * sy);
     }
     return ok;
   };
@@ -181,7 +185,7 @@ bool gradient(const GridGeometry& g, const double* gp, const double* x, const do
       const std::ptrdiff_t c1 = c0 + step < b1 ? c0 + step : b1;
       if (move) (*move)(static_cast<std::size_t>(c0) * 4, static_cast<std::size_t>(c1) * 4);
       std::size_t off[4], offn[4] = {};
-      v4d tx, ty, txn = {}, tyn = {};
+      Lanes4 tx, ty, txn = {}, tyn = {};
       unsigned good = stencil4(g, x + 4 * c0, y + 4 * c0, off, tx, ty);
       for (std::ptrdiff_t blk = c0; blk < c1; ++blk) {
         const std::size_t k0 = static_cast<std::size_t>(blk) * 4;

@@ -226,7 +226,7 @@ bool spread_impl(const GridGeometry& g, const double* x, const double* y, const 
 
 // Without AVX-512 (16 registers of 4 doubles at most) the window's 4 x 8 nodes per field do not
 // stay in registers: each point's four stencil rows are read, added to and written back
-// directly, one v4d each. Every node receives the same contributions in the same order as in
+// directly, one Row each (simd.hpp: a v4d, or two v2d on the baseline). Every node receives the same contributions in the same order as in
 // the window (and as point by point): the sums are bitwise those of spread_impl.
 template <int F>
 bool spread_rows(const GridGeometry& g, const double* x, const double* y, const double* m, const double* u,
@@ -243,25 +243,25 @@ bool spread_rows(const GridGeometry& g, const double* x, const double* y, const 
     }
     // One point of cell (ix, iy): rows ix..ix+3, columns iy..iy+3 of the padded grid.
     auto add = [&](int ix, int iy, double tx, double ty, double q, double qu, double qv) {
-      const v4d wx = CubicBSpline::weights4(tx), wy = CubicBSpline::weights4(ty);
+      const Row wx = row_weights(tx), wy = row_weights(ty);
       const std::size_t off = static_cast<std::size_t>(ix) * sw + static_cast<std::size_t>(iy);
       if constexpr (F == 1) {
         (void)qu;
         (void)qv;
-        const v4d qwx = q * wx;
+        const Row qwx = q * wx;
         for (std::size_t r = 0; r < 4; ++r) {
           double* p = acc[0] + off + r * sw;
-          store4(p, load4(p) + qwx[r] * wy);
+          store_row(p, load_row(p) + qwx[static_cast<int>(r)] * wy);
         }
       } else {
         for (std::size_t r = 0; r < 4; ++r) {
-          const v4d ww = wx[r] * wy;
+          const Row ww = wx[static_cast<int>(r)] * wy;
           double* p0 = acc[0] + off + r * sw;
           double* p1 = acc[1] + off + r * sw;
           double* p2 = acc[2] + off + r * sw;
-          store4(p0, load4(p0) + q * ww);
-          store4(p1, load4(p1) + qu * ww);
-          store4(p2, load4(p2) + qv * ww);
+          store_row(p0, load_row(p0) + q * ww);
+          store_row(p1, load_row(p1) + qu * ww);
+          store_row(p2, load_row(p2) + qv * ww);
         }
       }
     };
@@ -270,7 +270,10 @@ bool spread_rows(const GridGeometry& g, const double* x, const double* y, const 
       // Ranges of kMoveRange moved (when `move`) and then spread, as in spread_impl.
       const std::size_t e = move ? (k1 - k < kMoveRange ? k1 : k + kMoveRange) : k1;
       if (move) (*move)(k, e);
-      for (; k + 4 <= e; k += 4) {
+      // Blocks of four located at once (cells4); on the baseline, whose 32-byte vectors are
+      // lowered through the stack, every point goes through the loop after this one (cell() is
+      // cells4's arithmetic point by point: the same cells and offsets).
+      for (; !kSplitRows && k + 4 <= e; k += 4) {
         v4i jx, jy;
         v4d tx, ty;
         const unsigned good = cells4(g, x + k, y + k, jx, jy, tx, ty);

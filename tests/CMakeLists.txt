@@ -23,6 +23,10 @@ function(kelvin_test_two_threads name)
 endfunction()
 
 kelvin_test(test_bspline unit)
+# test_bspline calls CubicBSpline::weights4, which returns a v4d: on a baseline x86-64 build GCC
+# notes that such a return would use memory instead of an AVX register (-Wpsabi). The function
+# is always inlined (solver/bspline.hpp), so no call with that ABI exists.
+target_compile_options(test_bspline PRIVATE -Wno-psabi)
 kelvin_test(test_hpm unit)
 kelvin_test(test_sph_kernels unit)
 kelvin_test(test_sph_model unit)

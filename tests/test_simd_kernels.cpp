@@ -33,10 +33,12 @@
 #include <vector>
 
 #include "cli_support.hpp"
+#include "solver/bspline.hpp"
 #include "solver/physics.hpp"
 #include "solver/rotate_kernel.hpp"
 #include "solver/simd/dispatch.hpp"
 #include "solver/spline_grid.hpp"
+#include "solver/spline_kernels.hpp"
 #include "solver/spline_plain.hpp"
 
 namespace kelvin {
@@ -259,6 +261,114 @@ TEST(SimdKernels, NonFinitePositionsThrowOnEveryTarget) {
     EXPECT_THROW(spline_plain::spread(c.plain(), p.x, p.y, p.m, 1.0, plain), std::domain_error);
   }
 }
+
+#if defined(__x86_64__) && !defined(__FMA__)
+// The baseline (SSE2) kernels do the arithmetic of the AVX2 kernels without fused multiply-adds,
+// on two 16-byte halves of each stencil row (solver/simd/simd.hpp's Row): every result must be
+// bitwise the same operations written out one point and one node at a time here (this file is
+// compiled at the baseline, without FMA, so nothing here is contracted either). Spread: node
+// (ix + a, iy + b) += (q wx_a) wy_b point after point, with the weights the Horner polynomials
+// of CubicBSpline::weights4; the points stay two cells away from the box's edges, so the fold
+// of the halo adds zeros (1003 points: one chunk on any thread count). Gradient: for each node
+// column b, ax_b = sum_a dw_a row_a(b) and ay_b = sum_a w_a row_a(b) left to right, then
+// gx = ((p_0 + p_1) + (p_2 + p_3)) n / L with p_b = ax_b wy_b (py_b = ay_b dwy_b), and the kick
+// ku - ka gx. The rotation sweep: the plain formulas in the kernel's order.
+TEST(SimdKernels, BaselineKernelsAreTheWrittenOutArithmetic) {
+  const std::vector<simd::Target> u = simd::usable_targets();
+  if (std::find(u.begin(), u.end(), simd::Target::baseline) == u.end()) GTEST_SKIP() << "no baseline target";
+  const simd::Target before = simd::target();
+  simd::force_target(simd::Target::baseline);
+  const Case c = kCases[0];
+  const spline_detail::GridGeometry geo{c.n, c.n + 3, c.n / c.L, c.x0, c.y0};
+  using B = CubicBSpline;
+  auto weights = [](double t, double w[4], double dw[4]) {
+    for (int j = 0; j < 4; ++j) {
+      w[j] = B::kC0[j] + t * (B::kC1[j] + t * (B::kC2[j] + t * B::kC3[j]));
+      dw[j] = B::kC1[j] + t * (B::kD1[j] + t * B::kD2[j]);
+    }
+  };
+  const std::size_t N = 1003;
+  Points p = make_points(c, N, 17);
+  const double dx = c.L / c.n;
+  for (std::size_t k = 0; k < N; ++k) {  // inside [x0 + 2 dx, x0 + L - 3 dx): no wrapped node
+    p.x[k] = c.x0 + 2 * dx + std::fmod(std::abs(p.x[k] - c.x0), c.L - 5 * dx);
+    p.y[k] = c.y0 + 2 * dx + std::fmod(std::abs(p.y[k] - c.y0), c.L - 5 * dx);
+  }
+  SplineGrid grid(c.n, c.L, c.x0, c.y0);
+  const std::size_t nn = static_cast<std::size_t>(c.n) * c.n;
+  std::vector<double> h(nn), want(nn, 0.0);
+  const double scale = 0.7;
+  grid.spread(p.x, p.y, p.m, scale, h);
+  for (std::size_t k = 0; k < N; ++k) {
+    int ix, iy;
+    double tx, ty, wx[4], wy[4], d[4];
+    ASSERT_TRUE(spline_detail::cell(geo, p.x[k], p.y[k], ix, iy, tx, ty));
+    ASSERT_TRUE(ix >= 2 && ix <= c.n - 4 && iy >= 2 && iy <= c.n - 4) << "point " << k;
+    weights(tx, wx, d);
+    weights(ty, wy, d);
+    const double q = p.m[k] * scale;
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        want[static_cast<std::size_t>(ix - 1 + a) * c.n + static_cast<std::size_t>(iy - 1 + b)] += (q * wx[a]) * wy[b];
+  }
+  EXPECT_EQ(h, want) << "spread";
+
+  const std::vector<double> g = smooth_field(c.n, 5);
+  std::vector<double> gp(grid.padded_size());
+  grid.fill_padded(g, gp);
+  const Points r = make_points(c, N, 23);  // any positions, folded ones included
+  std::vector<double> gx(N), gy(N), ku(N, 0.25), kv(N, -0.5);
+  const double ka = 0.3;
+  grid.gradient(gp.data(), r.x, r.y, gx, gy, GridKick{ku.data(), kv.data(), ka});
+  const std::size_t np = static_cast<std::size_t>(geo.np);
+  for (std::size_t k = 0; k < N; ++k) {
+    std::size_t off;
+    double tx, ty, wx[4], dwx[4], wy[4], dwy[4];
+    ASSERT_TRUE(spline_detail::stencil(geo, r.x[k], r.y[k], off, tx, ty));
+    weights(tx, wx, dwx);
+    weights(ty, wy, dwy);
+    double px[4], py[4];
+    for (std::size_t b = 0; b < 4; ++b) {
+      const double* col = gp.data() + off + b;
+      const double ax = dwx[0] * col[0] + dwx[1] * col[np] + dwx[2] * col[2 * np] + dwx[3] * col[3 * np];
+      const double ay = wx[0] * col[0] + wx[1] * col[np] + wx[2] * col[2 * np] + wx[3] * col[3 * np];
+      px[b] = ax * wy[b];
+      py[b] = ay * dwy[b];
+    }
+    const double sx = ((px[0] + px[1]) + (px[2] + px[3])) * geo.inv_dx;
+    const double sy = ((py[0] + py[1]) + (py[2] + py[3])) * geo.inv_dx;
+    ASSERT_EQ(gx[k], sx) << "point " << k;
+    ASSERT_EQ(gy[k], sy) << "point " << k;
+    ASSERT_EQ(ku[k], 0.25 - ka * sx) << "point " << k;
+    ASSERT_EQ(kv[k], -0.5 - ka * sy) << "point " << k;
+  }
+
+  Physics ph;
+  ph.L = c.L;
+  ph.x0 = c.x0;
+  ph.y0 = c.y0;
+  const RotateCoeffs rc{0.3, std::cos(0.2), std::sin(0.2), 0.01, 0.002, ph.L, ph.x0, ph.y0};
+  std::vector<double> x = r.x, y = r.y, vu(N), vv(N);
+  for (std::size_t k = 0; k < N; ++k) {
+    x[k] = ph.wrap_x(x[k]);  // in the box: the sweep folds at most once
+    y[k] = ph.wrap_y(y[k]);
+    vu[k] = 50 * std::sin(3.0 * static_cast<double>(k));
+    vv[k] = 50 * std::cos(5.0 * static_cast<double>(k));
+  }
+  const std::vector<double> x0 = x, y0 = y, u0 = vu, v0 = vv;
+  rotate_sweep<true, true>(N, x.data(), y.data(), vu.data(), vv.data(), gx.data(), gy.data(), rc, &ph);
+  simd::force_target(before);
+  for (std::size_t k = 0; k < N; ++k) {
+    const double U = u0[k] - rc.a * gx[k], V = v0[k] - rc.a * gy[k];
+    const double X = x0[k] + (rc.S * U + rc.C * V), Y = y0[k] + (-rc.C * U + rc.S * V);
+    auto fold = [&](double s, double o) { return s - ph.L * ((s - o >= ph.L ? 1.0 : 0.0) - (s - o < 0 ? 1.0 : 0.0)); };
+    ASSERT_EQ(x[k], fold(X, ph.x0)) << "particle " << k;
+    ASSERT_EQ(y[k], fold(Y, ph.y0)) << "particle " << k;
+    ASSERT_EQ(vu[k], rc.c * U + rc.s * V) << "particle " << k;
+    ASSERT_EQ(vv[k], -rc.s * U + rc.c * V) << "particle " << k;
+  }
+}
+#endif
 
 // The rotation sweep (rotate_kernel.hpp) against the plain formulas of METHOD 3, one particle
 // at a time: |difference| <= 4 eps of the terms' magnitudes (each output is two products and at

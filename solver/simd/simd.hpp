@@ -21,6 +21,8 @@
 
 namespace kelvin::KELVIN_SIMD_NS {
 
+using simd::v2d;
+using simd::v2l;
 using simd::v4d;
 using simd::v4i;
 using simd::v4l;
@@ -43,12 +45,57 @@ inline void store4(double* p, v4d v) { *reinterpret_cast<simd::v4du*>(p) = v; }
 inline v8d load8(const double* p) { return *reinterpret_cast<const simd::v8du*>(p); }
 inline void store8(double* p, v8d v) { *reinterpret_cast<simd::v8du*>(p) = v; }
 
+// The 4-node stencil row of the spline kernels (spread_rows, the gathers): one v4d where a
+// register holds four doubles, two native v2d halves on the baseline (a 32-byte vector there is
+// lowered generically by GCC, its broadcasts and lane reads through the stack). The operations
+// below are lane by lane the IEEE operations of v4d, so either form gives the same bits.
+#if defined(__AVX2__) || defined(__AVX512F__)
+constexpr bool kSplitRows = false;
+using Row = v4d;
+inline Row load_row(const double* p) { return load4(p); }
+inline void store_row(double* p, Row v) { store4(p, v); }
+#else
+constexpr bool kSplitRows = true;
+struct Row {
+  v2d lo, hi;  // lanes 0-1, 2-3
+  double operator[](int j) const { return j < 2 ? lo[j] : hi[j - 2]; }
+};
+inline Row operator+(Row a, Row b) { return {a.lo + b.lo, a.hi + b.hi}; }
+inline Row operator-(Row a, Row b) { return {a.lo - b.lo, a.hi - b.hi}; }
+inline Row operator*(Row a, Row b) { return {a.lo * b.lo, a.hi * b.hi}; }
+inline Row operator*(double a, Row b) { return {a * b.lo, a * b.hi}; }
+inline Row& operator+=(Row& a, Row b) { return a = a + b; }
+inline Row load_row(const double* p) {
+  return {*reinterpret_cast<const simd::v2du*>(p), *reinterpret_cast<const simd::v2du*>(p + 2)};
+}
+inline void store_row(double* p, Row v) {
+  *reinterpret_cast<simd::v2du*>(p) = v.lo;
+  *reinterpret_cast<simd::v2du*>(p + 2) = v.hi;
+}
+// (v0 + v1) + (v2 + v3), as hsum(v4d) below.
+inline double hsum(Row v) { return (v.lo[0] + v.lo[1]) + (v.hi[0] + v.hi[1]); }
+inline void hsum2(Row p, Row q, double& sp, double& sq) {
+  sp = hsum(p);
+  sq = hsum(q);
+}
+// The four sums (v0 + v1) + (v2 + v3) of v[0..3] as one row, each summed like hsum.
+inline Row transpose4_sums(const Row v[4]) {
+  auto pair_sums = [](Row a, Row b) {  // ((a0 + a1), (b0 + b1)) + ((a2 + a3), (b2 + b3))
+    const v2d s01 = __builtin_shufflevector(a.lo, b.lo, 0, 2) + __builtin_shufflevector(a.lo, b.lo, 1, 3);
+    const v2d s23 = __builtin_shufflevector(a.hi, b.hi, 0, 2) + __builtin_shufflevector(a.hi, b.hi, 1, 3);
+    return s01 + s23;
+  };
+  return {pair_sums(v[0], v[1]), pair_sums(v[2], v[3])};
+}
+#endif
+
 // True when every lane of a comparison result is set.
 inline bool all_lanes(v4l m) {
   const v4l h = m & __builtin_shufflevector(m, m, 2, 3, 0, 1);
   return (h[0] & h[1]) != 0;
 }
 // True when some lane is set.
+inline bool any_lane(v2l m) { return (m[0] | m[1]) != 0; }
 inline bool any_lane(v4l m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
 inline bool any_lane(v8l m) {
   long long any = 0;

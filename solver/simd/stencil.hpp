@@ -59,16 +59,65 @@ inline unsigned cells4(const spline_detail::GridGeometry& g, const double* x, co
   return good;
 }
 
+// Four points' offsets t in one value: a v4d, or on the baseline (where cells4's 32-byte vectors
+// are lowered through the stack) four doubles that stencil4 fills point by point.
+#if defined(__AVX2__) || defined(__AVX512F__)
+using Lanes4 = v4d;
+#else
+struct Lanes4 {
+  double d[4];
+  double operator[](int p) const { return d[p]; }
+};
+#endif
+
 // The stencils of the four points: offsets off[p] = ix np + iy of their first nodes on the
 // padded grid (one int32 multiply-add, exact below 2^31), with cells4's offsets and result.
+#if defined(__AVX2__) || defined(__AVX512F__)
 inline unsigned stencil4(const spline_detail::GridGeometry& g, const double* x, const double* y,
-                         std::size_t off[4], v4d& tx, v4d& ty) {
+                         std::size_t off[4], Lanes4& tx, Lanes4& ty) {
   v4i jx, jy;
   const unsigned good = cells4(g, x, y, jx, jy, tx, ty);
   const v4l o = __builtin_convertvector(jx * g.np + jy, v4l);
   std::memcpy(off, &o, sizeof o);
   return good;
 }
+#else
+// The baseline's: the points one by one through spline_detail::stencil, whose arithmetic
+// (locate()) cells4's is lane by lane, so the offsets and t are the same.
+inline unsigned stencil4(const spline_detail::GridGeometry& g, const double* x, const double* y,
+                         std::size_t off[4], Lanes4& tx, Lanes4& ty) {
+  unsigned good = 0;
+  for (int p = 0; p < 4; ++p)
+    if (spline_detail::stencil(g, x[p], y[p], off[p], tx.d[p], ty.d[p])) good |= 1u << p;
+  return good;
+}
+#endif
+
+// CubicBSpline::weights4 as a Row (simd.hpp): on the baseline the same Horner polynomial on
+// each v2d half, lane by lane the same operations.
+#if defined(__AVX2__) || defined(__AVX512F__)
+inline Row row_weights(double t) { return CubicBSpline::weights4(t); }
+inline void row_weights(double t, Row& w, Row& dw) { CubicBSpline::weights4(t, w, dw); }
+#else
+inline Row row_weights(double t) {
+  using B = CubicBSpline;
+  auto half = [t](int j) {
+    const v2d c0 = {B::kC0[j], B::kC0[j + 1]}, c1 = {B::kC1[j], B::kC1[j + 1]};
+    const v2d c2 = {B::kC2[j], B::kC2[j + 1]}, c3 = {B::kC3[j], B::kC3[j + 1]};
+    return c0 + t * (c1 + t * (c2 + t * c3));
+  };
+  return {half(0), half(2)};
+}
+inline void row_weights(double t, Row& w, Row& dw) {
+  using B = CubicBSpline;
+  auto half = [t](int j) {
+    const v2d c1 = {B::kC1[j], B::kC1[j + 1]}, d1 = {B::kD1[j], B::kD1[j + 1]}, d2 = {B::kD2[j], B::kD2[j + 1]};
+    return c1 + t * (d1 + t * d2);
+  };
+  w = row_weights(t);
+  dw = {half(0), half(2)};
+}
+#endif
 
 // weights4(a) in lanes 0-3 and weights4(b) in lanes 4-7 (w), with the derivatives (dw), for
 // t = (a, a, a, a, b, b, b, b): lane by lane the arithmetic of CubicBSpline::weights4.

@@ -20,6 +20,7 @@ typedef long long v8l __attribute__((vector_size(64)));
 typedef int v8i __attribute__((vector_size(32)));
 // Unaligned variants for loads and stores (aliasing only doubles: memcpy would let every store
 // alias every pointer and count, and the compiler reload them all inside the kernels).
+typedef double v2du __attribute__((vector_size(16), aligned(8)));
 typedef double v4du __attribute__((vector_size(32), aligned(8)));
 typedef double v8du __attribute__((vector_size(64), aligned(8)));
 
