@@ -38,7 +38,7 @@ endif()
 # the namespace kelvin::simd_<target>, each with its -march; dispatch.cpp picks one at start.
 # x86-64 builds SSE2 (baseline), AVX2 + FMA (x86-64-v3) and AVX-512 (x86-64-v4); other
 # architectures the baseline only; KELVIN_NATIVE one target with the global -march=native.
-set(KELVIN_KERNEL_SOURCES spline_spread.cpp spline_gather.cpp rotate_kernel.cpp simd/kernels_table.cpp)
+set(KELVIN_KERNEL_SOURCES spline_spread.cpp spline_gather.cpp rotate_kernel.cpp sph/sph_kernels.cpp simd/kernels_table.cpp)
 if(KELVIN_NATIVE)
   set(_kelvin_simd_targets native)
   set(_march_native "")

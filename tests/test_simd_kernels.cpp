@@ -37,6 +37,7 @@
 #include "solver/physics.hpp"
 #include "solver/rotate_kernel.hpp"
 #include "solver/simd/dispatch.hpp"
+#include "solver/sph/sph_model.hpp"
 #include "solver/spline_grid.hpp"
 #include "solver/spline_kernels.hpp"
 #include "solver/spline_plain.hpp"
@@ -414,6 +415,87 @@ TEST(SimdKernels, RotationSweepMatchesThePlainFormulas) {
   const std::vector<simd::Target> t = simd::usable_targets();
   if (t.size() >= 3) {
     EXPECT_EQ(by_target[1], by_target[2]) << "AVX2 and AVX-512 must agree bitwise";
+  }
+}
+
+// SPH's pair loops (solver/sph/sph_kernels.cpp, one copy per target): on every target the
+// cell-list sums (the symmetric sweep at the particles, the gather at other points, the pair sum
+// of the energy) equal brute force to round-off, with test_sph_model's bound 1e-13 of the
+// largest value (only the summation order differs, and FMA contraction on AVX2 / AVX-512);
+// AVX2 and AVX-512 evaluate the same two-lane code with the same fused multiply-adds, so their
+// results are bitwise equal.
+TEST(SimdKernels, SphPairLoopsAgreeAcrossTargets) {
+  const Case c = kCases[0];
+  Physics ph;
+  ph.L = c.L;
+  ph.x0 = c.x0;
+  ph.y0 = c.y0;
+  const std::size_t N = 1003;
+  const Points pts = make_points(c, N, 29);
+  Particles massive;
+  massive.resize(N, true);
+  for (std::size_t k = 0; k < N; ++k) {
+    massive.x[k] = ph.wrap_x(pts.x[k]);
+    massive.y[k] = ph.wrap_y(pts.y[k]);
+    massive.m[k] = std::abs(pts.m[k]);
+  }
+  const Points q = make_points(c, 501, 31);  // unwrapped query points: the gather
+  const double spacing = c.L / std::sqrt(static_cast<double>(N));
+  auto rel = [](const std::vector<double>& a, const std::vector<double>& b) {
+    double d = 0, m = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      d = std::max(d, std::abs(a[i] - b[i]));
+      m = std::max(m, std::abs(b[i]));
+    }
+    EXPECT_GT(m, 0.0) << "vacuous comparison";
+    return d / m;
+  };
+  for (const SphKernelKind kind : {SphKernelKind::wendland_c2, SphKernelKind::cubic_spline, SphKernelKind::gaussian}) {
+    SCOPED_TRACE(std::string(sph::kernel_name(kind)));
+    SphOptions o;
+    o.kernel = kind;
+    struct Out {
+      std::vector<double> hp, gxp, gyp, hq, gxq, gyq;
+      double energy;
+    };
+    auto evaluate = [&](bool brute_force) {
+      SphModel model(ph, o, spacing, brute_force);
+      model.update(massive);
+      Out r{std::vector<double>(N), std::vector<double>(N), std::vector<double>(N),
+            std::vector<double>(q.x.size()), std::vector<double>(q.x.size()), std::vector<double>(q.x.size()), 0.0};
+      model.depth(massive.x, massive.y, r.hp);
+      model.gradient(massive.x, massive.y, r.gxp, r.gyp);
+      model.depth(q.x, q.y, r.hq);
+      model.gradient(q.x, q.y, r.gxq, r.gyq);
+      r.energy = model.potential_energy(massive);
+      return r;
+    };
+    const Out brute = evaluate(true);
+    std::vector<Out> by_target;
+    std::vector<simd::Target> targets;
+    for_each_target([&](simd::Target t) {
+      const Out r = evaluate(false);
+      EXPECT_LT(rel(r.hp, brute.hp), 1e-13);
+      EXPECT_LT(std::max(rel(r.gxp, brute.gxp), rel(r.gyp, brute.gyp)), 1e-13);
+      EXPECT_LT(rel(r.hq, brute.hq), 1e-13);
+      EXPECT_LT(std::max(rel(r.gxq, brute.gxq), rel(r.gyq, brute.gyq)), 1e-13);
+      EXPECT_NEAR(r.energy, brute.energy, 1e-13 * std::abs(brute.energy));
+      by_target.push_back(r);
+      targets.push_back(t);
+    });
+    const auto a2 = std::find(targets.begin(), targets.end(), simd::Target::avx2);
+    const auto a5 = std::find(targets.begin(), targets.end(), simd::Target::avx512);
+    if (a2 != targets.end() && a5 != targets.end()) {
+      const Out& a = by_target[static_cast<std::size_t>(a2 - targets.begin())];
+      const Out& b = by_target[static_cast<std::size_t>(a5 - targets.begin())];
+      EXPECT_EQ(a.hp, b.hp);
+      EXPECT_EQ(a.gxp, b.gxp);
+      EXPECT_EQ(a.gyp, b.gyp);
+      EXPECT_EQ(a.hq, b.hq);
+      EXPECT_EQ(a.gxq, b.gxq);
+      EXPECT_EQ(a.gyq, b.gyq);
+      EXPECT_EQ(a.energy, b.energy);
+    }
   }
 }
 

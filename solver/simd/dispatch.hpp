@@ -26,6 +26,9 @@ namespace spline_detail {
 struct SplineKernels;
 }
 struct RotateKernels;
+namespace sph {
+struct SphKernels;
+}
 }  // namespace kelvin
 
 namespace kelvin::simd {
@@ -37,6 +40,7 @@ struct Kernels {
   Target target;
   const spline_detail::SplineKernels* spline;
   const RotateKernels* rotate;
+  const sph::SphKernels* sph;
 };
 
 // KELVIN_SIMD names an unknown target, one this binary was not built with, or one the CPU lacks.

@@ -2,6 +2,7 @@
 #include "solver/rotate_kernel.hpp"
 #include "solver/simd/dispatch.hpp"
 #include "solver/simd/simd.hpp"
+#include "solver/sph/sph_kernels.hpp"
 #include "solver/spline_kernels.hpp"
 
 namespace kelvin::KELVIN_SIMD_NS {
@@ -16,6 +17,6 @@ extern const simd::Kernels kernels;
 const simd::Kernels kernels = {kNativeWidth >= 8   ? simd::Target::avx512
                                : kNativeWidth >= 4 ? simd::Target::avx2
                                                    : simd::Target::baseline,
-                               &spline_kernels, &rotate_kernels};
+                               &spline_kernels, &rotate_kernels, &sph_kernels};
 
 }  // namespace kelvin::KELVIN_SIMD_NS

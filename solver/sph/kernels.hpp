@@ -66,29 +66,29 @@ constexpr int width = 2;
 using vec = kelvin::simd::v2d;
 using mask = kelvin::simd::v2l;
 
-inline vec load(const double* p) {
+[[gnu::always_inline]] inline vec load(const double* p) {
   vec v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-inline void store(double* p, vec v) { std::memcpy(p, &v, sizeof v); }
+[[gnu::always_inline]] inline void store(double* p, vec v) { std::memcpy(p, &v, sizeof v); }
 // Slots left in [b, e) for each lane of the vector at b: {e - b, e - b - 1}; lane l of the
 // vector at b + 2i is in the range iff remaining(b, e)[l] - 2i > 0.
-inline vec remaining(std::size_t b, std::size_t e) {
+[[gnu::always_inline]] inline vec remaining(std::size_t b, std::size_t e) {
   const double n = static_cast<double>(static_cast<std::int64_t>(e) - static_cast<std::int64_t>(b));
   return vec{n, n - 1.0};
 }
-inline double sqrt(double a) { return std::sqrt(a); }
-inline vec sqrt(vec a) { return vec{std::sqrt(a[0]), std::sqrt(a[1])}; }  // one sqrtpd
+[[gnu::always_inline]] inline double sqrt(double a) { return std::sqrt(a); }
+[[gnu::always_inline]] inline vec sqrt(vec a) { return vec{std::sqrt(a[0]), std::sqrt(a[1])}; }  // one sqrtpd
 template <class T>
-inline T splat(double a) {
+[[gnu::always_inline]] inline T splat(double a) {
   if constexpr (std::is_same_v<T, vec>) return vec{a, a};
   else return a;
 }
-inline double select(bool c, double a, double b) { return c ? a : b; }
-inline vec select(mask c, vec a, vec b) { return c ? a : b; }
-inline double positive_part(double a) { return a > 0.0 ? a : 0.0; }
-inline vec positive_part(vec a) { return a > 0.0 ? a : vec{}; }
+[[gnu::always_inline]] inline double select(bool c, double a, double b) { return c ? a : b; }
+[[gnu::always_inline]] inline vec select(mask c, vec a, vec b) { return c ? a : b; }
+[[gnu::always_inline]] inline double positive_part(double a) { return a > 0.0 ? a : 0.0; }
+[[gnu::always_inline]] inline vec positive_part(vec a) { return a > 0.0 ? a : vec{}; }
 }  // namespace simd
 
 struct WendlandC2 {
@@ -100,7 +100,7 @@ struct WendlandC2 {
   template <class T = double>  // double or simd::vec (broadcast)
   struct Coeffs {
     T inv_hs, half_inv_hs, cw, cf;
-    explicit Coeffs(double hs)
+    [[gnu::always_inline]] explicit Coeffs(double hs)
         : inv_hs(simd::splat<T>(1.0 / hs)),
           half_inv_hs(simd::splat<T>(0.5 / hs)),
           cw(simd::splat<T>(7.0 / (4.0 * std::numbers::pi * hs * hs))),
@@ -109,7 +109,7 @@ struct WendlandC2 {
   // W and F for r2 = r^2 inside the support (callers test r2 < (2 hs)^2 and select);
   // T = double or simd::vec. q/2 = r (1/(2 hs)).
   template <class T, class C>
-  static T value_r2(T r2, const C& c) {
+  [[gnu::always_inline]] static T value_r2(T r2, const C& c) {
     const T r = simd::sqrt(r2);
     const T t = simd::positive_part(1.0 - r * c.half_inv_hs);
     const T t2 = t * t;
@@ -117,7 +117,7 @@ struct WendlandC2 {
   }
   // dW/dq = sigma (1 - q/2)^3 (-2 (1 + 2q) + 2 (1 - q/2)) = -5 sigma q (1 - q/2)^3.
   template <class T, class C>
-  static T grad_r2(T r2, const C& c) {
+  [[gnu::always_inline]] static T grad_r2(T r2, const C& c) {
     const T t = simd::positive_part(1.0 - simd::sqrt(r2) * c.half_inv_hs);
     return c.cf * (t * t * t);
   }
@@ -138,7 +138,7 @@ struct CubicSplineM4 {
   template <class T = double>
   struct Coeffs {
     T inv_hs, sigma, ci, co;
-    explicit Coeffs(double hs)
+    [[gnu::always_inline]] explicit Coeffs(double hs)
         : inv_hs(simd::splat<T>(1.0 / hs)),
           sigma(simd::splat<T>(sigma_of(hs))),
           ci(simd::splat<T>(sigma_of(hs) / (hs * hs))),
@@ -146,7 +146,7 @@ struct CubicSplineM4 {
   };
   static double sigma_of(double hs) { return 10.0 / (7.0 * std::numbers::pi * hs * hs); }
   template <class T, class C>
-  static T value_r2(T r2, const C& c) {
+  [[gnu::always_inline]] static T value_r2(T r2, const C& c) {
     const T q = simd::sqrt(r2) * c.inv_hs;
     const T t = simd::positive_part(2.0 - q);
     const T inner = c.sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
@@ -157,7 +157,7 @@ struct CubicSplineM4 {
   // divides by r >= hs (up to rounding); where q < 1 it is computed too (possibly 4 / 0 = inf at
   // r = 0) and discarded by the select, never by arithmetic.
   template <class T, class C>
-  static T grad_r2(T r2, const C& c) {
+  [[gnu::always_inline]] static T grad_r2(T r2, const C& c) {
     const T r = simd::sqrt(r2);
     const T q = r * c.inv_hs;
     const T t = simd::positive_part(2.0 - q);
@@ -186,17 +186,17 @@ struct TruncatedGaussian {
   template <class T = double>  // double only: the formulas call std::exp
   struct Coeffs {
     T inv_hs2, C, cf;
-    explicit Coeffs(double hs)
+    [[gnu::always_inline]] explicit Coeffs(double hs)
         : inv_hs2(simd::splat<T>(1.0 / (hs * hs))),
           C(simd::splat<T>(norm(hs))),
           cf(simd::splat<T>(-2.0 * norm(hs) / (hs * hs))) {}
   };
-  static double value_r2(double r2, const Coeffs<>& c) {
+  [[gnu::always_inline]] static double value_r2(double r2, const Coeffs<>& c) {
     const double w = std::exp(-r2 * c.inv_hs2) - exp_m9;
     return c.C * (w > 0.0 ? w : 0.0);
   }
   // dW/dq = -2 q C exp(-q^2).
-  static double grad_r2(double r2, const Coeffs<>& c) { return c.cf * std::exp(-r2 * c.inv_hs2); }
+  [[gnu::always_inline]] static double grad_r2(double r2, const Coeffs<>& c) { return c.cf * std::exp(-r2 * c.inv_hs2); }
   static double value(double r, double hs) { return r >= 3.0 * hs ? 0.0 : value_r2(r * r, Coeffs<>(hs)); }
   static double grad_factor(double r, double hs) {
     return r >= 3.0 * hs ? 0.0 : grad_r2(r * r, Coeffs<>(hs));
