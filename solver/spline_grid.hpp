@@ -11,8 +11,9 @@
 // Speed: the kernels (spline_spread.cpp, spline_gather.cpp) are compiled once per SIMD target
 // and run on the one chosen at start (solver/simd/dispatch.hpp). The four weights of a
 // direction are one 4-wide SIMD polynomial (CubicBSpline::weights4); a stencil row is one 4-wide
-// load or store. Points are located four at a time (simd/stencil.hpp's cells4), the next four
-// while the current ones are finished. The gradient takes one transposed reduction for four
+// load or store (two 2-wide ones on the SSE2 baseline, simd.hpp's Row). Points are located four
+// at a time (simd/stencil.hpp's cells4; one by one on the baseline), the next four while the
+// current ones are finished. The gradient takes one transposed reduction for four
 // points, on AVX-512 two points per 8-wide vector; spreading keeps a window of 4 x 8 nodes in
 // registers on AVX-512 and reads, adds to and writes back each stencil row elsewhere, and can
 // move each range of points just before spreading it (MoveRange). Every

@@ -7,8 +7,8 @@
 // namespace compiled with -march=x86-64-v4 could otherwise end up running on an AVX2 CPU).
 //
 // Native width: 8 doubles on AVX-512, 4 on AVX2, 2 on SSE2/NEON. The unit of the spline
-// kernels is the 4-node stencil row (v4d); with AVX-512 two stencils share one v8d
-// (kPairStencils), elsewhere each stencil is one v4d.
+// kernels is the 4-node stencil row (Row below: a v4d, two v2d on the baseline); with AVX-512
+// two stencils share one v8d (kPairStencils), elsewhere each stencil is one Row.
 #ifndef KELVIN_SIMD_NS
 #error "solver/simd/simd.hpp is for the per-target kernel sources (KELVIN_SIMD_NS unset)"
 #endif
