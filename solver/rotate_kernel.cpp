@@ -53,7 +53,19 @@ inline void rotate_w(double* x, double* y, double* u, double* v, const double* g
     V -= k.a * loadw(gy);
   }
   const vd X = loadw(x) + (k.S * U + k.C * V), Y = loadw(y) + (-k.C * U + k.S * V);
-  if constexpr (Wrap) {
+  // On the baseline, two particles both inside the box (the common case) skip the fold, whose
+  // arithmetic costs more there than the rest of the sweep: it would give x - L 0 = x exactly
+  // and leave `far` as it is.
+  bool inside = false;
+  if constexpr (Wrap && kW == 2) {
+    const vd dx = X - k.x0, dy = Y - k.y0;
+    const vl in = (dx >= 0) & (dx < k.L) & (dy >= 0) & (dy < k.L);
+    inside = (in[0] & in[1]) != 0;
+  }
+  if (inside) {
+    storew(x, X);
+    storew(y, Y);
+  } else if constexpr (Wrap) {
     storew(x, fold_once(X, k.x0, k.L, far));
     storew(y, fold_once(Y, k.y0, k.L, far));
   } else {
