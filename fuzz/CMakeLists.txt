@@ -4,8 +4,8 @@
 #
 # The parser sources are compiled here a second time, into their own library, with
 # -fsanitize=fuzzer-no-link,address,undefined (coverage for libFuzzer, and the sanitizers), so that
-# the fuzz build compiles five files instead of the whole solver. Should config_io.cpp,
-# study_spec.cpp or what they call need another source file, add it to the list below.
+# the parsers are instrumented and the rest of the solver (linked from kelvin_solver, built
+# plainly by clang) is not.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "KELVIN_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++, "
                       "got ${CMAKE_CXX_COMPILER_ID}")
@@ -34,7 +34,9 @@ target_link_libraries(kelvin_fuzz_parsers PUBLIC Eigen3::Eigen nlohmann_json::nl
 
 foreach(target fuzz_config fuzz_study)
   add_executable(${target} ${target}.cpp)
-  target_link_libraries(${target} PRIVATE kelvin_fuzz_parsers)
+  # The instrumented parsers first; what they call beyond the parsers (the integrator registry's
+  # steps reach the SIMD kernels and the mean-velocity control) from the solver library itself.
+  target_link_libraries(${target} PRIVATE kelvin_fuzz_parsers kelvin_solver)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,${KELVIN_FUZZ_SANITIZE})
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 endforeach()

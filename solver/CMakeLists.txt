@@ -24,7 +24,7 @@ add_library(kelvin_solver
   atomic_file.cpp
   snapshot_io.cpp
 )
-# Snapshots as NetCDF (issue 6): Debian's libnetcdf, found with pkg-config like FFTW. GLOBAL so
+# Snapshots as NetCDF: Debian's libnetcdf, found with pkg-config like FFTW. GLOBAL so
 # tests/test_snapshot_io can read the files back with the C API.
 pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET GLOBAL netcdf)
 target_include_directories(kelvin_solver PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)

@@ -1,5 +1,5 @@
 #pragma once
-// The cubic B-spline of METHOD 2 / paper section 5 as a struct of static functions, shared by
+// The cubic B-spline of docs/method.md section 2 / paper section 5 as a struct of static functions, shared by
 // HPM's spread and gather (cf. Cabana's Spline<Order>):
 //   B(r) = 2/3 - r^2 + |r|^3/2   (|r| <= 1),   (2 - |r|)^3 / 6   (1 < |r| <= 2),   0 beyond.
 // It is C^2, supported on [-2, 2], and its integer translates sum to one.

@@ -1,5 +1,5 @@
 #pragma once
-// The sweep of integrators.cpp's rotate_set (METHOD 3's exact inertial-circle flow, with the
+// The sweep of integrators.cpp's rotate_set (docs/method.md section 3's exact inertial-circle flow, with the
 // kick before it and the periodic fold after it fused into one pass over the particles) as a
 // SIMD kernel compiled once per target (solver/simd/dispatch.hpp), 8 (AVX-512), 4 (AVX2) or 2
 // (baseline) particles at a time.

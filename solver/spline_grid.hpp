@@ -1,5 +1,5 @@
 #pragma once
-// The periodic node grid shared by HPM (METHOD 2, paper section 5: eq. 5.1 spreading, the
+// The periodic node grid shared by HPM (docs/method.md section 2, paper section 5: eq. 5.1 spreading, the
 // interpolant hbar and its analytic gradient) and the PV diagnostics (which spread h, hu, hv).
 //
 // Nodes x_i = x0 + i dx, i in [0, n), dx = L / n. A point at grid coordinate s = (x - x0)/dx,

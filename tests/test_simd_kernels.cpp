@@ -371,7 +371,7 @@ TEST(SimdKernels, BaselineKernelsAreTheWrittenOutArithmetic) {
 }
 #endif
 
-// The rotation sweep (rotate_kernel.hpp) against the plain formulas of METHOD 3, one particle
+// The rotation sweep (rotate_kernel.hpp) against the plain formulas of docs/method.md section 3, one particle
 // at a time: |difference| <= 4 eps of the terms' magnitudes (each output is two products and at
 // most two sums, rounded once or twice each), and bitwise equal between AVX2 and AVX-512.
 TEST(SimdKernels, RotationSweepMatchesThePlainFormulas) {
@@ -505,7 +505,11 @@ TEST(SimdDispatch, PrintsTheChosenTargetAndForcesEverySupportedOne) {
   std::cout << "\n";
   const simd::Target before = simd::target();
   ASSERT_FALSE(simd::usable_targets().empty());
-  if (!std::getenv("KELVIN_SIMD")) {
+  // Unset, the best target this CPU runs; set (CI runs the suite a second time with
+  // KELVIN_SIMD=sse2), the one it names: the two runs exercise different kernels.
+  if (const char* env = std::getenv("KELVIN_SIMD"); env && *env) {
+    EXPECT_STREQ(simd::target_name(), env);
+  } else {
     EXPECT_EQ(before, simd::usable_targets().back()) << "the best usable target";
   }
   for (simd::Target t : simd::usable_targets()) {

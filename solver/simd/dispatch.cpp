@@ -86,8 +86,20 @@ bool cpu_supports(Target t) {
   __builtin_cpu_init();
   switch (t) {
     case Target::baseline: return true;
+#if defined(__clang__)
+    // Clang 14 knows no "x86-64-v3"/"-v4" here, nor "f16c" or "movbe": the features the kernels'
+    // -march levels add that it can ask for (the fuzz build; release builds use GCC's exact names).
+    case Target::avx2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
+             __builtin_cpu_supports("bmi2");
+    case Target::avx512:
+      return cpu_supports(Target::avx2) && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx512vl");
+#else
     case Target::avx2: return __builtin_cpu_supports("x86-64-v3");
     case Target::avx512: return __builtin_cpu_supports("x86-64-v4");
+#endif
   }
   return false;
 #else

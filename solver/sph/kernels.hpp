@@ -1,5 +1,5 @@
 #pragma once
-// Radial SPH basis functions psi(x) = Psi(|x|) of paper section 3 (Frank & Reich 2003, METHOD 2).
+// Radial SPH basis functions psi(x) = Psi(|x|) of paper section 3 (Frank & Reich 2003, docs/method.md section 2).
 // They build the depth hbar(x) = sum_k m_k psi(x - X_k) (eq. 3.2), the force
 // du_k/dt = -c0 grad hbar(X_k) (eq. 3.6) and the energy (c0/2) sum_{l,k} m_k m_l psi(X_l - X_k)
 // (eq. 3.7). Every kernel is normalised in two dimensions, int_{R^2} psi dA = 1, so that

@@ -1,5 +1,5 @@
 #pragma once
-// Standard SPH for the rotating shallow-water equations, paper section 3 (METHOD 2):
+// Standard SPH for the rotating shallow-water equations, paper section 3 (docs/method.md section 2):
 //   depth   hbar(x) = sum_j m_j psi(x - X_j)                                    (eq. 3.2)
 //   force   du_k/dt = -c0 grad hbar(X_k) = -c0 sum_j m_j grad psi(X_k - X_j)    (eq. 3.6)
 //   energy  H = sum_k |p_k|^2 / (2 m_k) + (c0/2) sum_{l,k} m_k m_l psi(X_l - X_k) (eq. 3.7)
