@@ -48,8 +48,8 @@ sanitize:
 	ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) --timeout 900
 
 # libFuzzer on the case-file parser (with the --set overrides) and the study-file parser,
-# under ASan and UBSan, built with clang in its own folder (fuzz/CMakeLists.txt: five sources, about
-# 3 min to build on 2 cores). Each target runs FUZZ_RUNS inputs from a fresh copy of its seed corpus
+# under ASan and UBSan, built with clang in its own folder (fuzz/CMakeLists.txt: the parsers
+# instrumented, the solver library linked as it is; about 3 min to build on 2 cores). Each target runs FUZZ_RUNS inputs from a fresh copy of its seed corpus
 # (fuzz/corpus/, never written to) with a fixed seed in one process, so a run is repeatable; any
 # crash, sanitizer report, leak, timeout or escaped exception fails the target, and libFuzzer
 # leaves the input in $(FUZZ_BUILD)/artifacts/. CI runs it after `make sanitize`.
