@@ -48,8 +48,6 @@ std::string num(double x) {
   return s.str();
 }
 
-// Signed mode of FFT index i on an n-point axis (n/2 maps to +n/2).
-inline int signed_mode(int i, int n) { return i <= n / 2 ? i : i - n; }
 
 // Fold a coordinate offset into [0, L) so that the phases k (x - x0) stay small.
 inline double reduce(double d, double L) {

@@ -267,13 +267,11 @@ void PvDiagnostics::evaluate_fields(const Particles& p) {
   std::copy(v_.begin(), v_.end(), fft_.real());
   fft_.forward();
   std::complex<double>* spec = fft_.spectrum();
-  const double kk = 2 * std::numbers::pi / phys_.L;
   const double norm = 1.0 / (static_cast<double>(n_) * n_);
   for (int i = 0; i < n_; ++i) {
-    const int mx = i <= n_ / 2 ? i : i - n_;
-    const double kx = (2 * i == n_) ? 0.0 : kk * mx;
+    const double kx = derivative_wavenumber(i, n_, phys_.L);
     for (int j = 0; j < nc; ++j) {
-      const double ky = (2 * j == n_) ? 0.0 : kk * j;
+      const double ky = derivative_wavenumber(j, n_, phys_.L);
       const std::size_t q = static_cast<std::size_t>(i) * nc + j;
       const std::complex<double> d = kx * spec[q] - ky * uhat_[q];  // times i below
       spec[q] = std::complex<double>(-d.imag(), d.real()) * norm;

@@ -6,10 +6,21 @@
 #include <fftw3.h>
 
 #include <complex>
+#include <numbers>
 #include <cstddef>
 #include <stdexcept>
 
 namespace kelvin {
+
+// Signed mode number of FFT index i on n points: i for i <= n/2, i - n above.
+inline int signed_mode(int i, int n) { return i <= n / 2 ? i : i - n; }
+
+// The angular wavenumber of index i for a spectral first derivative on a periodic grid of side
+// L: (2 pi / L) signed_mode(i, n), and 0 at the Nyquist index n/2, whose derivative has no real
+// representation. The same for both directions of the half spectrum (j < n/2 + 1).
+inline double derivative_wavenumber(int i, int n, double L) {
+  return 2 * i == n ? 0.0 : (2 * std::numbers::pi / L) * signed_mode(i, n);
+}
 
 class RealFft2d {
  public:

@@ -35,7 +35,7 @@ HpmModel::HpmModel(const Physics& phys, const HpmOptions& opt, const Controls& c
   const double norm = 1.0 / (static_cast<double>(n_) * n_);
   for (int i = 0; i < n_; ++i)
     for (int j = 0; j < nc; ++j) {
-      const int mx = i <= n_ / 2 ? i : i - n_;
+      const int mx = signed_mode(i, n_);
       symbol_[static_cast<std::size_t>(i) * nc + j] = smoothing_symbol(mx, j) * norm;
     }
   if (grid_gradient_ != GridGradient::off && kernel_scale_ != 1.0)
@@ -87,13 +87,11 @@ void HpmModel::smooth() {
     // (the normalisation is already in g_hat); the Nyquist modes, where an odd derivative has
     // no real representation, are dropped, as in the PV diagnostics' curl (pv.cpp).
     const int nc = fft_.n_complex();
-    const double kk = 2 * std::numbers::pi / phys_.L;
     for (int d = 0; d < 2; ++d) {
       for (int i = 0; i < n_; ++i) {
-        const int mx = i <= n_ / 2 ? i : i - n_;
-        const double kx = (2 * i == n_) ? 0.0 : kk * mx;
+        const double kx = derivative_wavenumber(i, n_, phys_.L);
         for (int j = 0; j < nc; ++j) {
-          const double ky = (2 * j == n_) ? 0.0 : kk * j;
+          const double ky = derivative_wavenumber(j, n_, phys_.L);
           const std::size_t q = static_cast<std::size_t>(i) * nc + j;
           spec[q] = std::complex<double>(0.0, d == 0 ? kx : ky) * ghat_[q];
         }
