@@ -137,6 +137,16 @@ struct SpreadWindow {
 // contributions in the same order as point-by-point accumulation: the sums are the same.
 namespace {
 
+// Chunk c's F accumulators of `as` doubles each (field f at acc0 + (c F + f) as), zeroed: the
+// start of every chunk of spread_impl and spread_rows.
+template <int F>
+inline void chunk_accumulators(double* acc0, int c, std::size_t as, double* acc[F]) {
+  for (int f = 0; f < F; ++f) {
+    acc[f] = acc0 + (static_cast<std::size_t>(c) * F + f) * as;
+    for (std::size_t i = 0; i < as; ++i) acc[f][i] = 0.0;
+  }
+}
+
 template <int F>
 bool spread_impl(const GridGeometry& g, const double* x, const double* y, const double* m, const double* u,
                  const double* v, std::size_t N, double scale, double* acc0, std::size_t sw, int chunks,
@@ -146,10 +156,7 @@ bool spread_impl(const GridGeometry& g, const double* x, const double* y, const 
 #pragma omp parallel for schedule(static, 1) num_threads(chunks) reduction(|| : bad) if (chunks > 1)
   for (int c = 0; c < chunks; ++c) {
     double* acc[F];
-    for (int f = 0; f < F; ++f) {
-      acc[f] = acc0 + (static_cast<std::size_t>(c) * F + f) * as;
-      for (std::size_t i = 0; i < as; ++i) acc[f][i] = 0.0;
-    }
+    chunk_accumulators<F>(acc0, c, as, acc);
     const std::size_t k0 = N * c / chunks, k1 = N * (c + 1) / chunks;
     const double* const px = x;
     const double* const py = y;
@@ -237,10 +244,7 @@ bool spread_rows(const GridGeometry& g, const double* x, const double* y, const 
 #pragma omp parallel for schedule(static, 1) num_threads(chunks) reduction(|| : bad) if (chunks > 1)
   for (int c = 0; c < chunks; ++c) {
     double* acc[F];
-    for (int f = 0; f < F; ++f) {
-      acc[f] = acc0 + (static_cast<std::size_t>(c) * F + f) * as;
-      for (std::size_t i = 0; i < as; ++i) acc[f][i] = 0.0;
-    }
+    chunk_accumulators<F>(acc0, c, as, acc);
     // One point of cell (ix, iy): rows ix..ix+3, columns iy..iy+3 of the padded grid.
     auto add = [&](int ix, int iy, double tx, double ty, double q, double qu, double qv) {
       const Row wx = row_weights(tx), wy = row_weights(ty);
