@@ -6,6 +6,7 @@ add_library(kelvin_app STATIC
   study_cli.cpp
   reference_cli.cpp
   report_cli.cpp
+  adapt_cli.cpp
 )
 target_include_directories(kelvin_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kelvin_app PUBLIC kelvin_study kelvin_reference kelvin_io CLI11::CLI11)

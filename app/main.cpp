@@ -14,6 +14,8 @@
 //       Print the documentation of every case-file key (Markdown).
 //   kelvin reference --out DIR [--n 256] [--alpha-dx A] [--revolutions 3,6] [--m 64]
 //       The Eulerian pseudo-spectral reference solution of the two-vortex case (reference/).
+//   kelvin adapt PILOT_DIR [--ring R] [--modes K] [--floor F] [--curvature C] [--out FILE]
+//       An adapted loop density from a pilot run (app/adapt_cli.hpp, docs/method.md section 5.2).
 //   kelvin study SPEC --out DIR [--size smoke] [--list | --count | --case I | --merge] [--gate]
 //       Run a study (app/study_cli.hpp): cases, resumable records, tables, the gate.
 //
@@ -47,6 +49,7 @@
 #include "solver/diagnostics/stability.hpp"
 #include "app/reference_cli.hpp"
 #include "app/report_cli.hpp"
+#include "app/adapt_cli.hpp"
 #include "app/study_cli.hpp"
 #include "solver/run/run.hpp"
 #include "solver/initial/initial.hpp"
@@ -307,6 +310,8 @@ int real_main(int argc, char** argv) {
   kelvin::study::add_study_subcommand(app, study_cmd);
   kelvin::study::ReportCommand report_cmd;
   kelvin::study::add_report_subcommand(app, report_cmd);
+  kelvin::adapt::AdaptCommand adapt_cmd;
+  kelvin::adapt::add_adapt_subcommand(app, adapt_cmd);
 
   try {
     app.parse(argc, argv);
@@ -335,7 +340,7 @@ int real_main(int argc, char** argv) {
     return exit_ok;
   }
   if (app.get_subcommands().empty()) {
-    error("a subcommand is required: run, keys, reference, study or report (see kelvin --help)");
+    error("a subcommand is required: run, keys, reference, study, report or adapt (see kelvin --help)");
     return exit_usage;
   }
   if (app.got_subcommand("keys")) {
@@ -345,6 +350,10 @@ int real_main(int argc, char** argv) {
   if (app.got_subcommand("report")) {
     report_cmd.args = args;
     return kelvin::study::run_report_command(report_cmd);
+  }
+  if (app.got_subcommand("adapt")) {
+    adapt_cmd.args = args;
+    return kelvin::adapt::run_adapt_command(adapt_cmd);
   }
   if (app.got_subcommand("study")) {
     study_cmd.args = args;

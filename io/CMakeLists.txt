@@ -10,6 +10,7 @@ add_library(kelvin_io
   text.cpp
   pv_csv.cpp
   snapshot_io.cpp
+  snapshot_tracers.cpp
 )
 # Snapshots as NetCDF: Debian's libnetcdf, found with pkg-config like FFTW. GLOBAL so
 # tests/test_snapshot_io can read the files back with the C API.

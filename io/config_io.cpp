@@ -17,6 +17,7 @@
 #include "solver/time/integrators.hpp"
 #include "solver/diagnostics/stability.hpp"
 #include "solver/sph/kernels.hpp"
+#include "solver/loops/adapted.hpp"
 
 #include <algorithm>
 #include <array>
@@ -540,6 +541,21 @@ const std::vector<Key>& schema() {
        nullptr, nullptr,
        [](RingSpec& r, const Value& v) { r.sample_M.assign(v.ints.begin(), v.ints.end()); },
        [](const RingSpec& r) -> nlohmann::json { return r.sample_M; }},
+      // Label-space adapted loops (docs/method.md section 5.2, solver/loops/adapted.hpp): absent
+      // from the resolved JSON for a uniform ring, so a uniform case keeps its config hash.
+      {"rings", "parametrisation", Type::choice, "\"uniform\"", "-", any(), {"uniform", "adapted"},
+       "Where the tracers sit in the initial loop parameter s: \"uniform\" s_m = 2*pi*m/M, or \"adapted\" "
+       "s_m = phi(2*pi*m/M), phi the inverse of Theta(s) = 2*pi int_0^s rho / int rho with rho from "
+       "rings[].density (docs/method.md section 5.2; made from a pilot run by `kelvin adapt`).",
+       nullptr, nullptr,
+       [](RingSpec& r, const Value& v) { r.adapted = v.str == "adapted"; },
+       [](const RingSpec& r) -> nlohmann::json { return r.adapted ? nlohmann::json("adapted") : nlohmann::json(); }},
+      {"rings", "density", Type::real_list, "none (required for adapted)", "-", any(), {},
+       "Adapted ring: the tracer density in s, [a0, a1, b1, ..., aK, bK] for "
+       "rho(s) = a0 + sum_k (a_k cos ks + b_k sin ks); a0 > 0, rho > 0 everywhere (proved on a grid).",
+       nullptr, nullptr,
+       [](RingSpec& r, const Value& v) { r.density = v.reals; },
+       [](const RingSpec& r) -> nlohmann::json { return r.adapted ? nlohmann::json(r.density) : nlohmann::json(); }},
 
       {"patch", "cells", Type::integer, "0", "cells per side", in(0, 1024), {},
        "Tracer patch (docs/method.md section 4): label cells per side of its finest lattice, "
@@ -1166,6 +1182,14 @@ void resolve(Walk& w, const Reader& rd) {
       }
     } else if (rs.keys.count("points")) {
       throw ConfigError(at + ": " + p + ".points is only for shape = \"polyline\" (this ring is a circle)");
+    }
+    if (r.adapted) {  // docs/method.md section 5.2
+      if (!rs.keys.count("density"))
+        throw ConfigError(at + ": " + p + ".density is required for parametrisation = \"adapted\" (make it with `kelvin adapt`)");
+      const std::string why = density_problem(r.density);
+      if (!why.empty()) throw ConfigError(at + ": " + p + ".density " + why);
+    } else if (rs.keys.count("density")) {
+      throw ConfigError(at + ": " + p + ".density is only for parametrisation = \"adapted\" (this ring is uniform)");
     }
     if (!rs.keys.count("sample_M")) r.sample_M = {r.M};
     std::sort(r.sample_M.begin(), r.sample_M.end());

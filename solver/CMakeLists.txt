@@ -13,6 +13,7 @@ add_library(kelvin_numerics
   sph/sph_model.cpp
   time/integrators.cpp
   loops/loops.cpp
+  loops/adapted.cpp
   loops/patch.cpp
   diagnostics/diagnostics.cpp
   diagnostics/stability.cpp

@@ -8,6 +8,7 @@ add_library(kelvin_study
   study_runner.cpp
   report.cpp
   work_precision.cpp
+  points_needed.cpp
 )
 target_include_directories(kelvin_study PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kelvin_study PUBLIC kelvin_io kelvin_reference GSL::gsl nlohmann_json::nlohmann_json

@@ -25,6 +25,7 @@
 #include "reference/reference_data.hpp"
 #include "studies/convergence_writers.hpp"
 #include "studies/work_precision.hpp"
+#include "studies/points_needed.hpp"
 
 namespace kelvin::study {
 
@@ -1032,6 +1033,13 @@ std::vector<std::string> write_study_outputs(const std::filesystem::path& out, c
     for (const auto& n : wp.notes) report += n + "\n\n";
     report += work_precision_markdown_rows(wp) + "\n" + reading_paragraph(wp) + "\n\n";
   }
+  if (spec.points_needed.enabled) {  // studies/points_needed.hpp
+    const auto pn = format_points_needed(spec.points_needed, build_points_needed(spec.points_needed, result.table),
+                                         result.table);
+    for (const auto& f : pn) files.push_back(f);
+    const std::string& md = pn[0].second;
+    report += "## Points needed\n\n" + md.substr(md.find("The fewest points")) + "\n";
+  }
   report += "## Cases\n\n" + cases_md(result) + "\n## Convergence\n\n" + conv_md;
   files.emplace_back("report.md", report);
   ensure_directory(out);
@@ -1039,7 +1047,7 @@ std::vector<std::string> write_study_outputs(const std::filesystem::path& out, c
   // A study's optional files that this run did not write are a previous run's (a gate or a
   // work-precision table since removed, or another study written into the same folder): stale,
   // so removed, and only these names, never a file a study does not write.
-  for (const char* name : {"gate.md", "gate.json", "work_precision.md", "work_precision.csv", "work_precision.tex",
+  for (const char* name : {"gate.md", "gate.json", "points_needed.md", "points_needed.csv", "work_precision.md", "work_precision.csv", "work_precision.tex",
                            "work_precision.json", "work_precision.dat"}) {
     if (std::any_of(files.begin(), files.end(), [&](const auto& f) { return f.first == name; })) continue;
     std::error_code ec;

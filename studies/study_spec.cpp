@@ -290,7 +290,7 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
   s.file = file;
   s.size = size;
   TableReader top(root, "", fname);
-  top.check_unknown({"study", "axes", "variants", "fits", "gate", "smoke", "reference", "work_precision"});
+  top.check_unknown({"study", "axes", "variants", "fits", "gate", "smoke", "reference", "work_precision", "points_needed"});
 
   {
     TableReader r(*sub_table(root, "study", fname, true), "study", fname);
@@ -488,6 +488,20 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
     if (!(s.work_precision.timing_revolutions > 0)) r.fail("timing_revolutions", "must be > 0 (revolutions)");
   }
 
+  if (const toml::table* pn = sub_table(root, "points_needed", fname, false)) {
+    TableReader r(*pn, "points_needed", fname);
+    s.points_needed.enabled = true;
+    s.points_needed.targets = r.numbers("targets");
+    if (r.get("quantities")) s.points_needed.quantities = r.strings("quantities");
+    r.check_unknown({"targets", "quantities"});
+    if (s.points_needed.targets.empty()) r.fail("targets", "must list at least one error bound");
+    for (double t : s.points_needed.targets)
+      if (!(t > 0 && t < 1)) r.fail("targets", "= " + fmt(t) + " is out of range: each must lie in (0, 1)");
+    for (const auto& q : s.points_needed.quantities)
+      if (std::none_of(s.fits.begin(), s.fits.end(), [&](const FitSpec& f) { return f.quantity == q && f.axis == "M"; }))
+        r.fail("quantities", "= \"" + q + "\" is not fitted on the M axis by any [[fits]] table");
+  }
+
   if (const toml::table* sm = sub_table(root, "smoke", fname, false)) {
     TableReader r(*sm, "smoke", fname);
     std::vector<std::string> allowed = {"set"};
@@ -510,6 +524,8 @@ StudySpec parse_study(std::string_view text, const std::filesystem::path& file, 
 
   if (s.axes.empty()) throw StudyError(fname + ": a study needs at least one [[axes]] table (M, dt or N)");
   if (s.fits.empty()) throw StudyError(fname + ": a study needs at least one [[fits]] table");
+  if (s.points_needed.enabled && !s.axis("M"))
+    throw StudyError(fname + ": [points_needed] needs an M axis (the points of the loop)");
   if (s.work_precision.enabled && (!s.axis("M") || !s.axis("N")))
     throw StudyError(fname + ": [work_precision] needs both an M and an N axis (error against M, cost against N)");
   return s;

@@ -34,6 +34,8 @@
 //                      case per variant, N and M: N particles and a ring of exactly M tracers
 //                      (its own ring, not sub-sampled), run for timing_revolutions; the merge
 //                      then writes the work-precision table (studies/work_precision.hpp)
+//   [points_needed]    targets = [1e-8, ...], quantities = [...] (default: every fit on M): with
+//                      an M axis, the points-needed table (studies/points_needed.hpp)
 //
 // Cases are the variants times the product of the inter-case axes (dt, N). Every key is
 // validated; errors name the file, the key and what is allowed.
@@ -128,6 +130,14 @@ struct WorkPrecisionSpec {
   double timing_revolutions = 1;  // length of each timing run [revolutions]
 };
 
+// The points-needed table (studies/points_needed.hpp): per variant, quantity on the M axis and
+// output time, the fewest points M at which |e_M| <= target holds at that M and every finer one.
+struct PointsNeededSpec {
+  bool enabled = false;
+  std::vector<double> targets;          // |e| bounds, each in (0, 1)
+  std::vector<std::string> quantities;  // fitted quantities on M; default: every one
+};
+
 struct StudySpec {
   std::filesystem::path file;
   std::string size = "report";  // "report" or "smoke"
@@ -140,6 +150,7 @@ struct StudySpec {
   GateSpec gate;
   ReferenceSpec reference;
   WorkPrecisionSpec work_precision;
+  PointsNeededSpec points_needed;
 
   const AxisSpec* axis(const std::string& name) const;
 };

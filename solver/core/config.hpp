@@ -64,6 +64,12 @@ struct RingSpec {
   std::vector<std::array<double, 2>> points;  // polyline vertices (closed implicitly)
   std::size_t M = 3200;                       // tracers on the ring
   std::vector<std::size_t> sample_M;          // resolutions reported; default {M}
+  // Where the M tracers sit in the initial loop parameter s (docs/method.md section 5.2):
+  // uniform s_m = 2 pi m / M, or adapted s_m = phi(2 pi m / M) with phi the inverse of the map
+  // of the density rho(s) = density[0] + sum_k density[2k-1] cos ks + density[2k] sin ks
+  // (solver/loops/adapted.hpp).
+  bool adapted = false;
+  std::vector<double> density;  // [a0, a1, b1, ..., aK, bK]; used when adapted
 };
 
 // A patch of zero-mass tracers on a square lattice in label space (docs/method.md section 4,

@@ -10,19 +10,30 @@
 #include <stdexcept>
 
 #include "solver/hpm/fft.hpp"
+#include "solver/loops/adapted.hpp"
 
 namespace kelvin {
 
 namespace {
-void place_circle(const RingSpec& s, Particles& p, std::size_t off) {
+// The labels s_m in [0, 2 pi) of a ring's tracers: 2 pi m / M (uniform) or phi(2 pi m / M)
+// (adapted, docs/method.md section 5.2).
+std::vector<double> ring_labels(const RingSpec& s) {
+  if (s.adapted) return adapted_labels(LabelMap(s.density), s.M);
+  std::vector<double> lab(s.M);
+  for (std::size_t m = 0; m < s.M; ++m)
+    lab[m] = 2 * std::numbers::pi * static_cast<double>(m) / static_cast<double>(s.M);
+  return lab;
+}
+
+void place_circle(const RingSpec& s, const std::vector<double>& lab, Particles& p, std::size_t off) {
   for (std::size_t m = 0; m < s.M; ++m) {
-    const double th = 2 * std::numbers::pi * static_cast<double>(m) / static_cast<double>(s.M);
-    p.x[off + m] = s.centre[0] + s.radius * std::cos(th);
-    p.y[off + m] = s.centre[1] + s.radius * std::sin(th);
+    p.x[off + m] = s.centre[0] + s.radius * std::cos(lab[m]);
+    p.y[off + m] = s.centre[1] + s.radius * std::sin(lab[m]);
   }
 }
 
-void place_polyline(const RingSpec& s, Particles& p, std::size_t off) {
+// s is 2 pi times the arc-length fraction from the first vertex.
+void place_polyline(const RingSpec& s, const std::vector<double>& lab, Particles& p, std::size_t off) {
   const auto& v = s.points;
   const std::size_t nv = v.size();
   if (nv < 3) throw std::invalid_argument("a polyline ring needs at least 3 vertices");
@@ -36,7 +47,9 @@ void place_polyline(const RingSpec& s, Particles& p, std::size_t off) {
   if (!(total > 0)) throw std::invalid_argument("a polyline ring has zero length");
   std::size_t seg = 0;
   for (std::size_t m = 0; m < s.M; ++m) {
-    const double target = total * static_cast<double>(m) / static_cast<double>(s.M);
+    // (the uniform fraction m / M as before, so uniform polylines keep their bits)
+    const double frac = s.adapted ? lab[m] / (2 * std::numbers::pi) : static_cast<double>(m) / static_cast<double>(s.M);
+    const double target = total * frac;
     while (seg + 1 < nv && cum[seg + 1] <= target) ++seg;
     const auto& a = v[seg];
     const auto& b = v[(seg + 1) % nv];
@@ -61,10 +74,11 @@ Tracers make_tracers(const std::vector<RingSpec>& specs) {
   t.p.resize(total, false);
   std::size_t off = 0;
   for (const auto& s : specs) {
+    const std::vector<double> lab = ring_labels(s);
     if (s.shape == RingShape::circle)
-      place_circle(s, t.p, off);
+      place_circle(s, lab, t.p, off);
     else
-      place_polyline(s, t.p, off);
+      place_polyline(s, lab, t.p, off);
     Ring r;
     r.offset = off;
     r.M = s.M;
