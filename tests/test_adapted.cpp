@@ -14,6 +14,7 @@
 #include <cstring>
 #include <limits>
 #include <numbers>
+#include <sstream>
 
 #include "cli_support.hpp"
 #include "io/config_io.hpp"
@@ -23,10 +24,11 @@
 #include "test_support.hpp"
 
 using namespace kelvin;
+namespace fs = std::filesystem;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
-// A strongly non-uniform density (rho/a0 from 0.1 to 1.9): rho = 1 + 0.5 cos s + 0.2 sin s
+// A strongly non-uniform density (rho from about 0.55 to 1.7): rho = 1 + 0.5 cos s + 0.2 sin s
 // + 0.1 cos 2s - 0.1 sin 3s.
 const std::vector<double> kDensity = {1, 0.5, 0.2, 0.1, 0, 0, -0.1};
 
@@ -76,24 +78,39 @@ TEST(AdaptedMap, NonMonotoneOrMalformedDensityIsRefused) {
 // placement of the points; the spectral sum in theta integrates (f0/2) r^2 dphi/dtheta, whose
 // trapezoidal error is the aliasing of an entire function: round-off at M = 256.
 TEST(AdaptedLoop, ReproducesInitialCirculation) {
-  RunConfig c = testing::small_two_vortex(32, 16);
+  RunConfig c = kelvin::testing::small_two_vortex(32, 16);
   c.initial.kind = InitialKind::rest;
   c.rings = {circle_ring(256, true)};
   c.rings[0].radius = 1.3;
-  testing::Sim sim(c);
+  kelvin::testing::Sim sim(c);
   const double exact = c.physics.f0 * kPi * 1.3 * 1.3;
   const auto cs = circulation_sum(sim.tr, sim.tr.rings[0], 256, c.physics, Quadrature::spectral);
   EXPECT_LE(std::abs(cs.value - exact), 8 * 0x1p-53 * cs.abs_sum * 256) << cs.value << " vs " << exact;
-  // The points are not uniform in s (the density varies by a factor 19), yet they are on the circle.
-  const double d0 = std::hypot(sim.tr.p.x[1] - sim.tr.p.x[0], sim.tr.p.y[1] - sim.tr.p.y[0]);
-  const double d128 = std::hypot(sim.tr.p.x[129] - sim.tr.p.x[128], sim.tr.p.y[129] - sim.tr.p.y[128]);
-  EXPECT_GT(std::max(d0, d128) / std::min(d0, d128), 3.0);
+  // The points are not uniform in s, yet they are on the circle.
+  double dmin = INFINITY, dmax = 0;
+  for (std::size_t m = 0; m < 256; ++m) {
+    const std::size_t n = (m + 1) % 256;
+    const double d = std::hypot(sim.tr.p.x[n] - sim.tr.p.x[m], sim.tr.p.y[n] - sim.tr.p.y[m]);
+    dmin = std::min(dmin, d), dmax = std::max(dmax, d);
+    EXPECT_NEAR(std::hypot(sim.tr.p.x[m], sim.tr.p.y[m]), 1.3, 1e-15);
+  }
+  // Spacing ~ 2 pi r a0 / (M rho): its range is the density's.
+  double rmin = INFINITY, rmax = 0;
+  const LabelMap map(kDensity);
+  for (int j = 0; j < 4096; ++j) {
+    const double r = map.density(2 * kPi * j / 4096.0);
+    rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+  }
+  EXPECT_GT(rmax / rmin, 2.5);
+  EXPECT_NEAR((dmax / dmin) / (rmax / rmin), 1.0, 0.05);
 
-  // The two-vortex field: the adapted ring of 512 against the uniform ring of 4096 (spectral,
-  // converged below 1e-12 there: docs/studies.md "Loop quadratures").
-  RunConfig v = testing::small_two_vortex(64, 16);
+  // The two-vortex field with the analytic initial velocity (tracer_velocity = smooth: an
+  // entire integrand, so the spectral sum converges exponentially in either parameter): the
+  // adapted ring of 512 against the uniform ring of 4096, both at round-off.
+  RunConfig v = kelvin::testing::small_two_vortex(64, 16);
+  v.initial.tracer_velocity = TracerVelocity::smooth;
   v.rings = {circle_ring(512, true), circle_ring(4096, false)};
-  testing::Sim sv(v);
+  kelvin::testing::Sim sv(v);
   const double ca = circulation_sum(sv.tr, sv.tr.rings[0], 512, v.physics, Quadrature::spectral).value;
   const double cu = circulation_sum(sv.tr, sv.tr.rings[1], 4096, v.physics, Quadrature::spectral).value;
   EXPECT_LE(std::abs(ca - cu), 1e-12 * std::abs(cu)) << ca << " vs " << cu;
@@ -103,7 +120,7 @@ TEST(AdaptedLoop, ReproducesInitialCirculation) {
 // loop, so the same circulation; each sum's error is estimated by its change from M/2 to M
 // (an upper bound for a series converging at least geometrically), plus the round-off bound.
 TEST(AdaptedLoop, SameCirculationAsUniformLaterWithinErrors) {
-  RunConfig c = testing::small_two_vortex(64, 16);
+  RunConfig c = kelvin::testing::small_two_vortex(64, 16);
   c.rings = {circle_ring(512, false), circle_ring(512, true)};
   c.output_times = {2.0};  // 1 revolution
   const RunRecord rec = run_case(c);
@@ -129,7 +146,7 @@ TEST(AdaptedLoop, SameCirculationAsUniformLaterWithinErrors) {
 // adapted ring 0 (a polyline's tracer 0 sits on its first vertex), so the two start at the same
 // bits and must stay at the same bits: tracers are passive and each is moved by the same map.
 TEST(AdaptedLoop, TracersAreBitwiseMaterial) {
-  RunConfig c = testing::small_two_vortex(64, 16);
+  RunConfig c = kelvin::testing::small_two_vortex(64, 16);
   c.rings = {circle_ring(256, true)};
   const Tracers t0 = make_tracers(c.rings);
   for (std::size_t k : {std::size_t{37}, std::size_t{200}}) {
@@ -141,7 +158,7 @@ TEST(AdaptedLoop, TracersAreBitwiseMaterial) {
     poly.M = 8;
     poly.sample_M = {8};
     c2.rings.push_back(poly);
-    testing::Sim sim(c2);
+    kelvin::testing::Sim sim(c2);
     ASSERT_EQ(std::memcmp(&sim.tr.p.x[k], &sim.tr.p.x[256], sizeof(double)), 0);
     const IntegratorInfo& it = find_integrator("strang");
     for (int step = 0; step < 100; ++step) {
@@ -177,64 +194,64 @@ TEST(AdaptedConfig, BadDensityNamesTheField) {
 }
 
 // `kelvin adapt` end to end on a small pilot, and its refusals.
-class AdaptCli : public testing::KelvinCliTest {
+class AdaptCli : public kelvin::testing::KelvinCliTest {
  protected:
   std::string pilot_sets(const std::string& snapshots) {
-    return " --set particles.n=32 --set hpm.grid=16 --set output.revolutions=[0.5,1] --set output.snapshots=" +
-           snapshots +
+    return " --set particles.n=32 --set hpm.grid=16 --set output.revolutions=[0.5,1]" +
+           (snapshots.empty() ? std::string() : " --set output.snapshots=" + snapshots) +
            " --set output.snapshot_grid=16 --set rings[0].M=256 --set rings[0].sample_M=[64,128,256] "
            "--set output.pv=false -q";
   }
-  std::string base() { return testing::shell_quote(std::string(KELVIN_SOURCE_DIR) + "/studies/two_vortex.toml"); }
+  std::string base() { return kelvin::testing::shell_quote(std::string(KELVIN_SOURCE_DIR) + "/studies/two_vortex.toml"); }
 };
 
 TEST_F(AdaptCli, PilotToAdaptedRun) {
   const fs::path pilot = dir_ / "pilot", sets = dir_ / "adapted.txt";
-  ASSERT_EQ(kelvin("run " + base() + " --out " + testing::shell_quote(pilot.string()) + pilot_sets("[0.5,1]")).exit_code, 0);
-  const auto r = kelvin("adapt " + testing::shell_quote(pilot.string()) + " --modes 16 --out " +
-                        testing::shell_quote(sets.string()));
+  ASSERT_EQ(kelvin("run " + base() + " --out " + kelvin::testing::shell_quote(pilot.string()) + pilot_sets("[0.5,1]")).exit_code, 0);
+  const auto r = kelvin("adapt " + kelvin::testing::shell_quote(pilot.string()) + " --modes 16 --out " +
+                        kelvin::testing::shell_quote(sets.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string text = testing::read_file(sets);
+  const std::string text = kelvin::testing::read_file(sets);
   EXPECT_NE(text.find("rings[0].parametrisation=\"adapted\"\n"), std::string::npos);
   EXPECT_NE(text.find("# pilot t = 2: M 256"), std::string::npos) << text;
   // The two override lines feed a run, whose summary carries the density (33 coefficients).
   std::string args;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);)
-    if (!line.empty() && line[0] != '#') args += " --set " + testing::shell_quote(line);
+    if (!line.empty() && line[0] != '#') args += " --set " + kelvin::testing::shell_quote(line);
   const fs::path run = dir_ / "adapted";
-  const auto a = kelvin("run " + base() + " --out " + testing::shell_quote(run.string()) + pilot_sets("[]") + args);
+  const auto a = kelvin("run " + base() + " --out " + kelvin::testing::shell_quote(run.string()) + pilot_sets("") + args);
   ASSERT_EQ(a.exit_code, 0) << a.err;
-  const auto sj = nlohmann::json::parse(testing::read_file(run / "summary.json"));
+  const auto sj = nlohmann::json::parse(kelvin::testing::read_file(run / "summary.json"));
   EXPECT_EQ(sj["config"]["rings"][0]["parametrisation"], "adapted");
   EXPECT_EQ(sj["config"]["rings"][0]["density"].size(), 33u);
 }
 
 TEST_F(AdaptCli, BadInputIsRefusedAndWritesNothing) {
   const fs::path pilot = dir_ / "pilot", out = dir_ / "out.txt";
-  const std::string o = " --out " + testing::shell_quote(out.string());
+  const std::string o = " --out " + kelvin::testing::shell_quote(out.string());
   // Missing pilot data: no such folder; then a pilot without snapshots; then one missing a time.
-  auto r = kelvin("adapt " + testing::shell_quote((dir_ / "nothing").string()) + o);
+  auto r = kelvin("adapt " + kelvin::testing::shell_quote((dir_ / "nothing").string()) + o);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("missing pilot data"), std::string::npos) << r.err;
-  ASSERT_EQ(kelvin("run " + base() + " --out " + testing::shell_quote(pilot.string()) + pilot_sets("[1]")).exit_code, 0);
-  r = kelvin("adapt " + testing::shell_quote(pilot.string()) + o);
+  ASSERT_EQ(kelvin("run " + base() + " --out " + kelvin::testing::shell_quote(pilot.string()) + pilot_sets("[1]")).exit_code, 0);
+  r = kelvin("adapt " + kelvin::testing::shell_quote(pilot.string()) + o);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("output time t = 1 has no snapshot"), std::string::npos) << r.err;
-  ASSERT_EQ(kelvin("run " + base() + " --out " + testing::shell_quote(pilot.string()) + pilot_sets("[0.5,1]")).exit_code, 0);
-  r = kelvin("adapt " + testing::shell_quote(pilot.string()) + " --ring 3" + o);
+  ASSERT_EQ(kelvin("run " + base() + " --out " + kelvin::testing::shell_quote(pilot.string()) + pilot_sets("[0.5,1]")).exit_code, 0);
+  r = kelvin("adapt " + kelvin::testing::shell_quote(pilot.string()) + " --ring 3" + o);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--ring 3 does not exist"), std::string::npos) << r.err;
-  r = kelvin("adapt " + testing::shell_quote(pilot.string()) + " --floor 0" + o);
+  r = kelvin("adapt " + kelvin::testing::shell_quote(pilot.string()) + " --floor 0" + o);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--floor"), std::string::npos) << r.err;
-  r = kelvin("adapt " + testing::shell_quote(pilot.string()) + " --modes 200" + o);
+  r = kelvin("adapt " + kelvin::testing::shell_quote(pilot.string()) + " --modes 200" + o);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("modes = 200"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
   // And a run with a non-monotone density writes nothing.
   const fs::path bad = dir_ / "bad";
-  r = kelvin("run " + base() + " --out " + testing::shell_quote(bad.string()) + pilot_sets("[]") +
+  r = kelvin("run " + base() + " --out " + kelvin::testing::shell_quote(bad.string()) + pilot_sets("") +
              " --set 'rings[0].parametrisation=\"adapted\"' --set 'rings[0].density=[1,0,1.2]'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("rings[0].density"), std::string::npos) << r.err;
