@@ -55,7 +55,7 @@ std::vector<std::pair<std::string, std::string>> format_points_needed(const Poin
                                     {"variant", "variant", "", text::Align::left}};
   for (double t : spec.targets) {
     const std::string e = text::number("%.0e", t);
-    cols.push_back({"M_for_" + e, "M for \\|e\\| <= " + e, ""});
+    cols.push_back({"M_for_" + e, "M for |e| <= " + e, ""});
   }
   cols.push_back({"finest_M", "finest M", ""});
   cols.push_back({"error_at_finest_M", "e at finest M", ""});

@@ -66,10 +66,10 @@ caption = "Figure 5.2 analogue. Relative circulation error |e_M| of the tracer l
 @CAPTION
 @CAPTION_MARGIN
 plot \
-  for [k = 1:ns] dat index blk[k] using 1:($5 == 1 ? $4 : 1/0) with points pt 7 ps 1.4 lc rgb colour[k] \
+  for [k = 1:ns] dat index blk[k] using 1:($5 == 1 ? $4 : 1/0) with points pt 7 ps 1.4 lc rgb colour[(k - 1) % 8 + 1] \
       title sprintf("T = %g rev: fitted %s, %d of %d points used", trev[k], fmt_order(ord[k]), nu[k], nu[k] + ndr[k]), \
-  for [k = 1:ns] dat index blk[k] using 1:($5 == 0 ? $4 : 1/0) with points pt 6 ps 1.6 lw 1.5 lc rgb colour[k] notitle, \
-  for [k = 1:ns] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.6 lc rgb colour[k] notitle, \
+  for [k = 1:ns] dat index blk[k] using 1:($5 == 0 ? $4 : 1/0) with points pt 6 ps 1.6 lw 1.5 lc rgb colour[(k - 1) % 8 + 1] notitle, \
+  for [k = 1:ns] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.6 lc rgb colour[(k - 1) % 8 + 1] notitle, \
   NaN with lines lw 1.6 lc rgb "black" title "lines: least-squares fits |e| = C M^{-p}", \
   [x = Mlo : Mhi] '+' using (x):(guide(x)) with lines dt 2 lw 1.4 lc rgb "#555555" title "slope -2 guide (second order)", \
   NaN with points pt 6 ps 1.6 lw 1.5 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit (pre-asymptotic)" : "")
@@ -79,7 +79,7 @@ reset
 
 # ------------------------------------------------------------------ Fig. 5.1: the loop
 load system("dirname '".ARG0."'")."/common.gp"
-snapdir = dir."/snapshots"
+if (!exists("snapdir")) snapdir = dir."/snapshots"  # -e "snapdir='...'": a study with variants (merger.gp)
 if (!exists("tag")) {
   tag = file_exists(snapdir."/snapshot_15_pv.dat") ? "15" : \
         system(sprintf("ls '%s' 2>/dev/null | sed -n 's/^snapshot_\\([0-9.eE+-]*\\)_pv\\.dat$/\\1/p' | sort -g | tail -1", snapdir))
