@@ -257,3 +257,44 @@ TEST_F(AdaptCli, BadInputIsRefusedAndWritesNothing) {
   EXPECT_NE(r.err.find("rings[0].density"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(bad));
 }
+
+// The merger study at smoke size (T = 3, M = 100 ... 3200, uniform and adapted loops): the
+// points-needed table has a row per quantity and variant, and what it says follows from the
+// series (points_needed against the series' own errors); the adapted loops' central sum is at
+// second order like the uniform one's, and at M = 3200 uniform and adapted spectral sums agree
+// within the central sums' errors (the same material loop).
+#include "studies/points_needed.hpp"
+#include "study_support.hpp"
+
+TEST(AdaptedStudy, MergerSmokePointsNeeded) {
+  const study::StudyResult r = kelvin::testing::run_smoke_study("merger");
+  const study::StudySpec spec = study::load_study(fs::path(KELVIN_SOURCE_DIR) / "studies" / "merger.toml", "smoke");
+  ASSERT_TRUE(spec.points_needed.enabled);
+  const auto rows = study::build_points_needed(spec.points_needed, r.table);
+  EXPECT_EQ(rows.size(), 4u * spec.variants.size());  // T = 3 only, 4 quadratures
+  std::map<std::string, double> finest;
+  for (const auto& row : rows) {
+    const study::Series* s = r.table.find(row.quantity, "M", row.t_revolutions, row.variant);
+    ASSERT_NE(s, nullptr);
+    for (std::size_t i = 0; i < spec.points_needed.targets.size(); ++i) {
+      const double m = row.needed[i], target = spec.points_needed.targets[i];
+      for (const auto& p : s->points)
+        if (std::isfinite(m) && p.value >= m) {
+          EXPECT_LE(std::abs(p.error), target) << row.quantity << " " << row.variant;
+        }
+    }
+    finest[row.quantity + "/" + row.variant] = row.finest_error;
+    std::printf("[measured] merger smoke T = 3 %-22s %-16s finest |e| %.3g, M for 1e-8: %g\n", row.quantity.c_str(),
+                row.variant.c_str(), std::abs(row.finest_error), row.needed.back());
+  }
+  for (const auto& a : r.table.analyze())
+    if (a.series.quantity == "circulation") {
+      EXPECT_TRUE(a.within_expected) << a.series.variant << ": " << a.judgement;
+    }
+  const double tol = std::abs(finest["circulation/uniform"]) + std::abs(finest["circulation/adapted"]);
+  EXPECT_LE(std::abs(finest["circulation_spectral/uniform"] - finest["circulation_spectral/adapted"]), tol);
+  const auto files = study::format_points_needed(spec.points_needed, rows, r.table);
+  EXPECT_NE(files[0].second.find("**commit**"), std::string::npos);
+  EXPECT_NE(files[0].second.find("**simd_target**"), std::string::npos);
+  EXPECT_NE(files[1].second.find("M_for_1e-08"), std::string::npos);
+}
