@@ -4,7 +4,7 @@ JOBS  ?= $(shell nproc)
 OUT   ?= out
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test test-baseline test-cpu-models gate sanitize fuzz reference study bench bench-pysph docs-keys clean
+.PHONY: all deps configure build test test-baseline test-cpu-models gate sanitize fuzz reference study bench bench-pysph docs-keys clean adapt-merger
 
 # The studies of reports/: `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
@@ -100,6 +100,25 @@ study-av-loops: build
 	$(BUILD)/kelvin run studies/av-loops.toml --out reports/av-loops/run
 	$(BUILD)/kelvin run studies/av-loops.toml --set sph.viscosity_alpha=0 --set sph.viscosity_beta=0 --out reports/av-loops/inviscid
 	bash studies/figures/av-loops.sh reports/av-loops
+
+# The adapted loops of the merger study (docs/method.md section 5.2, docs/studies.md "Adapted
+# loops"): the uniform case with its snapshots as pilot 0, `kelvin adapt` on it (iteration 1,
+# the densities in studies/merger.toml), the adapted run as pilot 1 and `kelvin adapt` on that
+# (iteration 2), each output with the pilot's loop diagnostics into reports/merger/adapt_*.txt.
+# About 20 s. The study file is not rewritten: compare its variants' density lines with
+# reports/merger/adapt_iteration1*.txt.
+MERGER_PILOT := $(BUILD)/adapt-merger
+MERGER_SETS := --set initial.q_amp=0.5 --set rings[0].M=51200 \
+  --set 'rings[0].sample_M=[100, 200, 400, 800, 1600, 3200, 6400, 12800, 25600, 51200]' \
+  --set 'output.revolutions=[3, 6, 15]' --set output.diagnostics_every=10 \
+  --set 'output.snapshots=[3, 6, 15]' --set output.snapshot_grid=32
+adapt-merger: build
+	$(BUILD)/kelvin run studies/two_vortex.toml --out $(MERGER_PILOT)/pilot0 -q $(MERGER_SETS)
+	$(BUILD)/kelvin adapt $(MERGER_PILOT)/pilot0 --modes 64 --floor 0.1 --curvature 1 --out reports/merger/adapt_iteration1.txt
+	$(BUILD)/kelvin adapt $(MERGER_PILOT)/pilot0 --modes 64 --floor 0.1 --curvature 0 --out reports/merger/adapt_iteration1_stretch.txt
+	grep -v '^#' reports/merger/adapt_iteration1.txt | sed 's/^/--set\n/' | xargs -d '\n' \
+	  $(BUILD)/kelvin run studies/two_vortex.toml --out $(MERGER_PILOT)/pilot1 -q $(MERGER_SETS)
+	$(BUILD)/kelvin adapt $(MERGER_PILOT)/pilot1 --modes 64 --floor 0.1 --curvature 1 --out reports/merger/adapt_iteration2.txt
 
 study: $(addprefix study-,$(STUDIES))
 	$(BUILD)/kelvin report --reports reports
