@@ -11,9 +11,11 @@
 
 namespace kelvin {
 
-// Place the rings' tracers (positions only) evenly on their curves: circle point m at angle
-// 2 pi m / M (the first on the +x axis); polyline points evenly in arc length from the first
-// vertex. Returns tracers with rings filled in and velocities zero.
+// Place the rings' tracers (positions only) on their curves at the labels s_m: 2 pi m / M for a
+// uniform ring, phi(2 pi m / M) for an adapted one (adapted.hpp, docs/method.md section 5.2);
+// circle point m at angle s_m (the first on the +x axis), polyline point m at the arc-length
+// fraction s_m / (2 pi) from the first vertex. Returns tracers with rings filled in and
+// velocities zero.
 Tracers make_tracers(const std::vector<RingSpec>& specs);
 
 // The loop quadratures (docs/method.md section 5.1). Every tracer is an exact sample, at the
@@ -29,7 +31,11 @@ Tracers make_tracers(const std::vector<RingSpec>& specs);
 //              zeroed); error: aliasing only, O(exp(-sigma M)) for an analytic loop with
 //              sigma the half-width of its strip of analyticity in s, while M resolves it.
 // The trapezoidal sum of a smooth periodic function is itself spectrally accurate, so each
-// order is that of the derivative approximation alone.
+// order is that of the derivative approximation alone. No rule uses s itself: each integrates
+// in whatever parameter the stored points are uniform in, so for an adapted ring (tracer m at
+// s = phi(theta_m), theta_m = 2 pi m / M, docs/method.md section 5.2) the same sums are the
+// rules in theta for C = oint a . X_theta dtheta (= oint a . X_s ds), with the same orders: the
+// map phi is entire, so a . X_theta is as smooth as a . X_s and the spectral sum stays spectral.
 enum class Quadrature { central, forward, fourth, spectral };
 inline constexpr Quadrature kQuadratures[] = {Quadrature::central, Quadrature::forward, Quadrature::fourth,
                                               Quadrature::spectral};
