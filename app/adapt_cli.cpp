@@ -139,8 +139,8 @@ CLI::App* add_adapt_subcommand(CLI::App& app, AdaptCommand& cmd) {
                   "time (required)")
       ->required();
   sub->add_option("--ring", cmd.ring, "The ring to adapt (default 0)");
-  sub->add_option("--modes", cmd.modes, "Fourier modes K of the density (default 64; 1 <= K < M/2)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
+  sub->add_option("--modes", cmd.modes, "Fourier modes K of the density (default 64; 1 <= K < M/2, K <= 1024)")
+      ->check(CLI::Range(std::size_t{1}, kMaxDensityModes));
   sub->add_option("--floor", cmd.floor, "Lower bound of rho / a0, in (0, 1) (default 0.1)")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--curvature", cmd.curvature, "Weight c >= 0 of the turning term of the monitor (default 1)")

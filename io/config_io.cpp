@@ -552,7 +552,7 @@ const std::vector<Key>& schema() {
        [](const RingSpec& r) -> nlohmann::json { return r.adapted ? nlohmann::json("adapted") : nlohmann::json(); }},
       {"rings", "density", Type::real_list, "none (required for adapted)", "-", any(), {},
        "Adapted ring: the tracer density in s, [a0, a1, b1, ..., aK, bK] for "
-       "rho(s) = a0 + sum_k (a_k cos ks + b_k sin ks); a0 > 0, rho > 0 everywhere (proved on a grid).",
+       "rho(s) = a0 + sum_k (a_k cos ks + b_k sin ks), K <= 1024; a0 > 0, rho > 0 everywhere (proved on a grid).",
        nullptr, nullptr,
        [](RingSpec& r, const Value& v) { r.density = v.reals; },
        [](const RingSpec& r) -> nlohmann::json { return r.adapted ? nlohmann::json(r.density) : nlohmann::json(); }},

@@ -70,6 +70,11 @@ TEST(AdaptedMap, NonMonotoneOrMalformedDensityIsRefused) {
   EXPECT_NE(density_problem({1, 0.5}), "");          // even length
   EXPECT_NE(density_problem({-1}), "");              // a0 <= 0
   EXPECT_NE(density_problem({1, NAN, 0}), "");       // not finite
+  std::vector<double> many(2 * kMaxDensityModes + 3, 0.0);
+  many[0] = 1;
+  EXPECT_NE(density_problem(many), "");  // too many modes (a uniform density otherwise)
+  many.resize(2 * kMaxDensityModes + 1);
+  EXPECT_EQ(density_problem(many), "");
   EXPECT_EQ(density_problem(kDensity), "");
   EXPECT_THROW(LabelMap({1, 1.5, 0}), std::invalid_argument);
 }

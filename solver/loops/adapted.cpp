@@ -56,6 +56,9 @@ std::string density_problem(const std::vector<double>& c) {
   if (c.empty() || c.size() % 2 == 0)
     return "has " + std::to_string(c.size()) +
            " coefficients: it must list [a0, a1, b1, ..., aK, bK], an odd number >= 1";
+  if (c.size() > 2 * kMaxDensityModes + 1)
+    return "has " + std::to_string((c.size() - 1) / 2) + " modes: at most " + std::to_string(kMaxDensityModes) +
+           " (the positivity proof costs 64 K^2 terms)";
   for (std::size_t i = 0; i < c.size(); ++i)
     if (!std::isfinite(c[i])) return "coefficient " + std::to_string(i) + " is not finite";
   if (!(c[0] > 0)) return "a0 = " + std::to_string(c[0]) + " must be > 0 (the mean density)";

@@ -44,8 +44,12 @@ class LabelMap {
   double bracket_ = 0;  // P above
 };
 
-// Why `coefficients` are not a valid density, or "" when they are: the length must be odd and
-// >= 1, every value finite, a_0 > 0, and rho > 0 everywhere, proved on G = max(4096, 64 K)
+// The most Fourier modes K a density may have (its positivity proof below costs 64 K^2 terms).
+inline constexpr std::size_t kMaxDensityModes = 1024;
+
+// Why `coefficients` are not a valid density, or "" when they are: the length must be odd,
+// >= 1 and at most 2 kMaxDensityModes + 1, every value finite, a_0 > 0, and rho > 0
+// everywhere, proved on G = max(4096, 64 K)
 // equally spaced points s_j: rho(s) >= min_j rho(s_j) - (pi / G) sum_k k (|a_k| + |b_k|) > 0
 // (mean-value theorem, |rho'| <= sum_k k (|a_k| + |b_k|), every s within pi / G of a node).
 // The reason names no field: the caller prefixes it (e.g. "rings[0].density").
