@@ -108,6 +108,19 @@ std::string tex_number(const char* printf_format, double x) {
   return std::isfinite(x) ? "$" + number(printf_format, x) + "$" : kTexDash;
 }
 
+Cell Cell::per_format(Cell markdown, Cell csv, Cell latex) {
+  Cell c(Kind::per_format, {}, 0.0, nullptr);
+  c.parts_ = {std::move(markdown), std::move(csv), std::move(latex)};
+  return c;
+}
+
+Cell Cell::spanning(int columns, Align align) && {
+  if (columns < 1) throw std::invalid_argument("text::Cell: a span of " + std::to_string(columns) + " columns");
+  span_ = columns;
+  span_align_ = align;
+  return std::move(*this);
+}
+
 std::string Cell::markdown() const {
   switch (kind_) {
     case Kind::text:
@@ -115,6 +128,8 @@ std::string Cell::markdown() const {
     case Kind::code: return markdown_code(s_);
     case Kind::number:
     case Kind::sci: return number_or_dash(fmt_, x_);
+    case Kind::verbatim: return s_;
+    case Kind::per_format: return parts_[0].markdown();
   }
   return {};
 }
@@ -125,7 +140,11 @@ std::string Cell::csv() const {
     case Kind::code:
     case Kind::math: return csv_field(s_);
     case Kind::number:
+      if (csv_fmt_) return std::isnan(x_) ? std::string() : text::number(csv_fmt_, x_);
+      return csv_number(x_);
     case Kind::sci: return csv_number(x_);
+    case Kind::verbatim: return s_;
+    case Kind::per_format: return parts_[1].csv();
   }
   return {};
 }
@@ -137,9 +156,24 @@ std::string Cell::latex() const {
     case Kind::math: return s_.empty() ? std::string() : "$" + s_ + "$";
     case Kind::number: return tex_number(fmt_, x_);
     case Kind::sci: return tex_sci(x_);
+    case Kind::verbatim: return s_;
+    case Kind::per_format: return parts_[2].latex();
   }
   return {};
 }
+
+namespace {
+const char* markdown_rule(Align a) {
+  switch (a) {
+    case Align::left: return ":---|";
+    case Align::right: return "---:|";
+    case Align::center: return ":---:|";
+    case Align::none: return "---|";
+  }
+  return "---|";
+}
+const char* latex_align(Align a) { return a == Align::right ? "r" : a == Align::center ? "c" : "l"; }
+}  // namespace
 
 Table::Table(std::vector<Column> columns) : columns_(std::move(columns)) {
   if (columns_.empty()) throw std::invalid_argument("text::Table: no columns");
@@ -157,7 +191,7 @@ std::string Table::markdown() const {
   for (const Column& c : columns_) {
     if (!c.in_markdown) continue;
     head += " " + markdown_cell(c.markdown_header.empty() ? c.csv_name : c.markdown_header) + " |";
-    rule += c.align == Align::left ? ":---|" : "---:|";
+    rule += markdown_rule(c.align);
   }
   std::string out = head + "\n" + rule + "\n";
   for (const auto& row : rows_) {
@@ -192,9 +226,11 @@ std::string Table::csv() const {
 
 std::string Table::latex_tabular() const {
   std::string spec, head;
+  std::size_t n_latex = 0;
   for (const Column& c : columns_) {
     if (!c.in_latex) continue;
-    spec += c.align == Align::left ? "l" : "r";
+    ++n_latex;
+    spec += !c.latex_spec.empty() ? c.latex_spec : latex_align(c.align);
     const std::string h = !c.latex_header.empty()
                               ? c.latex_header
                               : tex_escape(c.markdown_header.empty() ? c.csv_name : c.markdown_header);
@@ -204,14 +240,40 @@ std::string Table::latex_tabular() const {
   for (const auto& row : rows_) {
     std::string line;
     bool first = true;
+    int skip = 0;  // LaTeX columns still covered by the last spanning cell
     for (std::size_t i = 0; i < columns_.size(); ++i) {
       if (!columns_[i].in_latex) continue;
-      line += (first ? "" : " & ") + row[i].latex();
+      if (skip > 0) {
+        --skip;
+        continue;
+      }
+      const Cell& c = row[i];
+      const int span = c.latex_span();
+      line += first ? "" : " & ";
+      if (span > 1) {
+        line +=
+            "\\multicolumn{" + std::to_string(span) + "}{" + latex_align(c.latex_span_align()) + "}{" + c.latex() + "}";
+        skip = span - 1;
+      } else {
+        line += c.latex();
+      }
       first = false;
     }
     out += line + " \\\\\n";
   }
+  if (!footer_.empty())
+    out += "\\midrule\n\\multicolumn{" + std::to_string(n_latex) + "}{l}{" + footer_.front().latex() + "} \\\\\n";
   return out + "\\bottomrule\n\\end{tabular}\n";
+}
+
+std::string Table::latex_float(const std::string& caption) const {
+  return "\\begin{table}[htbp]\n\\centering\n\\caption{" + caption + "}\n" + latex_tabular() + "\\end{table}\n";
+}
+
+std::string comment_lines(std::string_view prefix, const std::vector<std::pair<std::string, std::string>>& pairs) {
+  std::string out;
+  for (const auto& [k, v] : pairs) out += std::string(prefix) + one_line(k) + ": " + one_line(v) + "\n";
+  return out;
 }
 
 }  // namespace kelvin::text

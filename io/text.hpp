@@ -41,22 +41,40 @@ std::string tex_escape(std::string_view s);
 std::string tex_sci(double x);  // $m\times 10^{e}$, 3 significant digits; "---" if not finite
 std::string tex_number(const char* printf_format, double x) __attribute__((format(printf, 1, 0)));  // $..$ or ---
 
+// Markdown ":---", "---:", ":---:" and "---" (none: the renderer's default); LaTeX l, r, c, l.
+enum class Align { left, right, center, none };
+
 // One cell: text (escaped per format), code (monospace), math (plain text in Markdown and
-// CSV, $..$ in LaTeX, e.g. "32^2"), a number with its display format (exact in CSV), or a
-// number in scientific notation (%.2e; LaTeX m x 10^e).
+// CSV, $..$ in LaTeX, e.g. "32^2"), a number with its display format (exact in CSV unless a
+// CSV format is given; NaN an empty CSV field), a number in scientific notation (Markdown in
+// its format, %.2e unless given; LaTeX m x 10^e), verbatim text (written as given in every
+// format: a phrase the caller has already formatted, e.g. LaTeX mixing math and escaped text),
+// or one cell per format (when a format shows another thing, e.g. a status over several
+// LaTeX columns where Markdown shows a dash in each).
 class Cell {
  public:
-  enum class Kind { text, code, math, number, sci };
+  enum class Kind { text, code, math, number, sci, verbatim, per_format };
   static Cell text(std::string s) { return Cell(Kind::text, std::move(s), 0.0, nullptr); }
   static Cell code(std::string s) { return Cell(Kind::code, std::move(s), 0.0, nullptr); }
   static Cell math(std::string s) { return Cell(Kind::math, std::move(s), 0.0, nullptr); }
-  static Cell number(double x, const char* printf_format) { return Cell(Kind::number, {}, x, printf_format); }
-  static Cell sci(double x) { return Cell(Kind::sci, {}, x, "%.2e"); }
+  static Cell number(double x, const char* printf_format, const char* csv_format = nullptr) {
+    Cell c(Kind::number, {}, x, printf_format);
+    c.csv_fmt_ = csv_format;
+    return c;
+  }
+  static Cell sci(double x, const char* markdown_format = "%.2e") { return Cell(Kind::sci, {}, x, markdown_format); }
   static Cell integer(long long v) { return Cell(Kind::math, std::to_string(v), 0.0, nullptr); }
+  static Cell verbatim(std::string s) { return Cell(Kind::verbatim, std::move(s), 0.0, nullptr); }
+  static Cell per_format(Cell markdown, Cell csv, Cell latex);
+  // In LaTeX, this cell spans `columns` columns (\multicolumn) and the next columns - 1 cells of
+  // its row are not written; Markdown and CSV are unchanged.
+  Cell spanning(int columns, Align align) &&;
+  int latex_span() const { return span_; }
+  Align latex_span_align() const { return span_align_; }
 
   std::string markdown() const;
   std::string csv() const;
-  std::string latex() const;
+  std::string latex() const;  // the cell's text, without the \multicolumn of a span
 
  private:
   Cell(Kind k, std::string s, double x, const char* f) : kind_(k), s_(std::move(s)), x_(x), fmt_(f) {}
@@ -64,19 +82,32 @@ class Cell {
   std::string s_;
   double x_;
   const char* fmt_;
+  const char* csv_fmt_ = nullptr;
+  std::vector<Cell> parts_;  // per_format: markdown, csv, latex
+  int span_ = 1;
+  Align span_align_ = Align::left;
 };
-
-enum class Align { left, right };
 
 // A column: its CSV name, its Markdown and LaTeX headers (the LaTeX one is written as given,
 // so it may hold math), its alignment, and in which formats it appears (a CSV-only column
 // carries what a reader's table would not show, e.g. the signed error beside |e|).
 struct Column {
+  Column(std::string csv, std::string markdown = {}, std::string latex = {}, Align a = Align::right,
+         bool csv_shown = true, bool markdown_shown = true, bool latex_shown = true, std::string spec = {})
+      : csv_name(std::move(csv)),
+        markdown_header(std::move(markdown)),
+        latex_header(std::move(latex)),
+        align(a),
+        in_csv(csv_shown),
+        in_markdown(markdown_shown),
+        in_latex(latex_shown),
+        latex_spec(std::move(spec)) {}
   std::string csv_name;
   std::string markdown_header;  // empty: csv_name
   std::string latex_header;     // empty: tex_escape(markdown header)
-  Align align = Align::right;
-  bool in_csv = true, in_markdown = true, in_latex = true;
+  Align align;
+  bool in_csv, in_markdown, in_latex;
+  std::string latex_spec;  // the column's tabular spec, e.g. "p{5cm}"; empty: from align
 };
 
 class Table {
@@ -90,10 +121,21 @@ class Table {
   std::string csv() const;       // header line (CSV names), rows
   // The tabular environment (booktabs rules) without a float around it.
   std::string latex_tabular() const;
+  // latex_tabular() in a table float: \begin{table}[htbp], \centering, \caption{caption}
+  // (written as given: LaTeX), the tabular, \end{table}.
+  std::string latex_float(const std::string& caption) const;
+  // A closing line of the LaTeX tabular, under a rule, across every column, left-aligned (e.g.
+  // the fit of the rows above); the Markdown and CSV renderings do not show it.
+  void set_latex_footer(Cell footer) { footer_.assign(1, std::move(footer)); }
 
  private:
   std::vector<Column> columns_;
   std::vector<std::vector<Cell>> rows_;
+  std::vector<Cell> footer_;  // none or one
 };
+
+// The ordered key/value pairs of a provenance as comment lines: prefix + "key: value" + '\n'
+// each, line breaks folded (CSV and gnuplot files: "# ", LaTeX: "% ").
+std::string comment_lines(std::string_view prefix, const std::vector<std::pair<std::string, std::string>>& pairs);
 
 }  // namespace kelvin::text

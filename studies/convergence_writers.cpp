@@ -12,18 +12,17 @@
 namespace kelvin::study {
 namespace {
 
-// Numbers and escaping: one rule for every writer (io/text.hpp).
+// Numbers, escaping and tables: one rule for every writer (io/text.hpp).
 std::string num(const char* fmt, double x) __attribute__((format(printf, 1, 0)));
 std::string num(const char* fmt, double x) { return text::number(fmt, x); }
 std::string g17(double x) { return text::exact(x); }
-std::string md_cell(std::string_view s) { return text::markdown_cell(s); }
-std::string md_code(std::string_view s) { return text::markdown_code(s); }
-using text::csv_field;
-using text::csv_number;
+using text::Align;
+using text::Cell;
+using text::Column;
 using text::kDash;
+using text::kTexDash;
 using text::one_line;
 using text::tex_escape;
-using text::tex_number;
 using text::tex_sci;
 
 bool has_variants(const std::vector<SeriesAnalysis>& all) {
@@ -73,22 +72,7 @@ std::string status_text(const Fit& f) {
   return std::string(to_string(f.status));
 }
 
-// ---- CSV -----------------------------------------------------------------------------------
-
-std::string csv_provenance(const ConvergenceTable& t) {
-  std::string out;
-  for (const auto& [k, v] : t.provenance()) out += "# " + one_line(k) + ": " + one_line(v) + "\n";
-  return out;
-}
-
 // ---- Markdown ------------------------------------------------------------------------------
-
-std::string md_or_dash(const char* fmt, double x) __attribute__((format(printf, 1, 0)));
-std::string md_or_dash(const char* fmt, double x) { return std::isfinite(x) ? num(fmt, x) : kDash; }
-
-std::string time_text(double t_revolutions) {
-  return std::isnan(t_revolutions) ? "whole run" : num("%g", t_revolutions);
-}
 
 std::string expected_text(const Series& s) {
   if (std::isnan(s.p_expected)) return kDash;
@@ -108,10 +92,123 @@ std::string series_heading(const Series& s) {
   return h + " (" + h_rule(s.axis) + ")";
 }
 
-// ---- LaTeX ---------------------------------------------------------------------------------
+// T [rev] of a series: its number, or "whole run" (NaN) in Markdown and LaTeX.
+Cell time_cell(double t_revolutions) {
+  if (!std::isnan(t_revolutions)) return Cell::number(t_revolutions, "%g");
+  return Cell::per_format(Cell::text("whole run"), Cell::number(NAN, "%g"), Cell::text("whole run"));
+}
 
-std::string tex_time(double t_revolutions) {
-  return std::isnan(t_revolutions) ? "whole run" : "$" + num("%g", t_revolutions) + "$";
+// The one table of the fits, a row per series: fits.csv (with its CSV-only columns: the CI
+// bounds, the status word, the floor, limit and rate numbers), and the summary tables of
+// convergence.md and convergence.tex. A fit that is not asymptotic shows no order, stderr, CI
+// or R^2: empty CSV fields, "—" in Markdown, its status across those four columns in LaTeX.
+text::Table fits_table(const std::vector<SeriesAnalysis>& all) {
+  const bool variants = has_variants(all);
+  auto csv = [](const char* name) { return Column{name, "", "", Align::right, true, false, false}; };
+  auto md = [](const char* name) { return Column{name, "", "", Align::left, false, true, false}; };
+  std::vector<Column> cols = {csv("quantity"), {"quantity", "quantity", "Quantity", Align::left, false, true, true}};
+  if (variants) cols.push_back({"variant", "variant", "Variant", Align::left, false, true, true});
+  for (Column c : std::initializer_list<Column>{{"axis", "axis", "Axis", Align::left},
+                                                {"t_revolutions", "T [rev]", "$T$ [rev]"},
+                                                {"order", "order", "Order"},
+                                                {"stderr", "stderr", "Std.\\ error"},
+                                                csv("ci_low"),
+                                                csv("ci_high"),
+                                                {"ci", "95% CI", "95\\% CI", Align::center, false, true, true},
+                                                {"r2", "R\xC2\xB2", "$R^2$"},
+                                                {"n_used", "used", "Used"},
+                                                {"n_dropped", "dropped", "Dropped"},
+                                                csv("status"),
+                                                csv("judgement"),
+                                                md("status"),
+                                                {"expected", "expected", "Expected", Align::left, false, true, true},
+                                                md("within")})
+    cols.push_back(std::move(c));
+  for (const char* name : {"floor_value", "floor_level", "e_inf", "e_inf_u", "e_inf_roundoff", "e_inf_bound", "e_inf_p",
+                           "e_inf_fitted", "limit", "rate", "rate_ci_low", "rate_ci_high"})
+    cols.push_back(csv(name));
+  cols.push_back({"e_inf", "e_inf", "$e_\\infty$", Align::left, false, true, true});
+  text::Table t(std::move(cols));
+  for (const SeriesAnalysis& a : all) {
+    const Series& s = a.series;
+    const Fit& f = a.fit;
+    const Extrapolation& x = a.limit;
+    const bool ok = asymptotic(f);
+    auto shown = [ok](double v) { return ok ? v : NAN; };
+    std::vector<Cell> row = {Cell::text(quantity_label(s)), Cell::text(s.quantity)};
+    if (variants) row.push_back(Cell::text(s.variant));
+    row.push_back(Cell::text(s.axis));
+    row.push_back(time_cell(s.t_revolutions));
+    if (ok)
+      row.push_back(Cell::number(f.order, "%.3f"));
+    else
+      row.push_back(Cell::per_format(Cell::number(NAN, "%.3f"), Cell::number(NAN, "%.3f"), Cell::text(status_text(f)))
+                        .spanning(4, Align::center));
+    row.push_back(Cell::number(shown(f.std_error), "%.2g"));
+    row.push_back(Cell::number(shown(f.ci_low), "%.3f"));
+    row.push_back(Cell::number(shown(f.ci_high), "%.3f"));
+    row.push_back(ok ? Cell::math("[" + num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) + "]")
+                     : Cell::text(kDash));
+    row.push_back(Cell::number(shown(f.r2), "%.6f"));
+    row.push_back(Cell::text(std::to_string(f.n_used)));
+    row.push_back(Cell::text(std::to_string(f.n_dropped)));
+    row.push_back(Cell::text(std::string(to_string(f.status))));
+    row.push_back(Cell::text(a.judgement));
+    row.push_back(Cell::text(status_text(f)));
+    const std::string tex_expected = std::isnan(s.p_expected)
+                                         ? std::string(kTexDash)
+                                         : "$" + num("%g", s.p_expected) + " \\pm " + num("%g", s.p_tolerance) + "$ (" +
+                                               tex_escape(a.judgement) + ")";
+    row.push_back(Cell::per_format(Cell::text(expected_text(s)), Cell::text(""), Cell::verbatim(tex_expected)));
+    row.push_back(Cell::text(within_text(a)));
+    for (double v : {f.floor_value, f.floor_level, x.e_inf, x.u, x.round_off, x.bound, x.p, x.e_inf_fitted})
+      row.push_back(Cell::number(v, "%g"));
+    row.push_back(Cell::text(s.zero_limit ? std::string(to_string(x.status)) : std::string()));
+    for (double v : {f.rate, f.rate_ci_low, f.rate_ci_high}) row.push_back(Cell::number(v, "%g"));
+    const std::string lim = limit_text(a);
+    std::string tex_lim = kTexDash;
+    if (s.zero_limit)
+      tex_lim = x.status == LimitStatus::not_tested
+                    ? std::string("not tested")
+                    : tex_sci(x.e_inf) + " $\\pm$ " + tex_sci(x.u) + " (" + std::string(to_string(x.status)) + ")";
+    row.push_back(
+        Cell::per_format(Cell::text(lim.empty() ? std::string(kDash) : lim), Cell::text(""), Cell::verbatim(tex_lim)));
+    t.add_row(std::move(row));
+  }
+  return t;
+}
+
+// The table of one series' points: value, h, error, local order to the next point, the
+// annotations, "dropped: reason"; in LaTeX the fit is its closing line.
+text::Table points_table(const SeriesAnalysis& a) {
+  const std::vector<std::string> names = annotation_names(a);
+  std::vector<Column> cols = {{a.series.axis, a.series.axis, ""},
+                              {"h", "h", "$h$"},
+                              {"error", "error", "Error"},
+                              {"local_order", "local order", "Local order"}};
+  for (const std::string& n : names) cols.push_back({n, n, ""});
+  cols.push_back({"note", "note", "Note", Align::left, true, true, true, "p{5cm}"});
+  text::Table t(std::move(cols));
+  for (const AnalyzedPoint& p : a.points) {
+    std::vector<Cell> row = {Cell::number(p.value, "%g"), Cell::number(p.h, "%.4g"), Cell::sci(p.error, "%.3e"),
+                             Cell::number(p.local_order, "%.3f")};
+    for (const std::string& n : names) {
+      const double* v = annotation(p, n);
+      row.push_back(v ? Cell::number(*v, "%.4g") : Cell::text(""));
+    }
+    row.push_back(Cell::text(p.used ? std::string() : "dropped: " + p.drop_reason));
+    t.add_row(std::move(row));
+  }
+  const Fit& f = a.fit;
+  std::string fit_line;
+  if (asymptotic(f))
+    fit_line = "Order $" + num("%.3f", f.order) + " \\pm " + num("%.2g", f.std_error) + "$, 95\\% CI $[" +
+               num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) + "]$, $R^2 = " + num("%.6f", f.r2) + "$";
+  else
+    fit_line = tex_escape(status_text(f)) + (f.note.empty() ? std::string() : " (" + tex_escape(f.note) + ")");
+  fit_line += "; " + std::to_string(f.n_used) + " used, " + std::to_string(f.n_dropped) + " dropped";
+  t.set_latex_footer(Cell::verbatim(fit_line));
+  return t;
 }
 
 }  // namespace
@@ -119,49 +216,29 @@ std::string tex_time(double t_revolutions) {
 // ---- CSV -----------------------------------------------------------------------------------
 
 std::string format_errors_csv(const ConvergenceTable& table) {
-  std::string out = csv_provenance(table);
-  out += "quantity,axis,value,t_revolutions,error\n";
+  // value and error as exact text, a non-finite one spelled out ("nan", "inf").
+  text::Table t({{"quantity"}, {"axis"}, {"value"}, {"t_revolutions"}, {"error"}});
   for (const SeriesAnalysis& a : table.analyze())
     for (const AnalyzedPoint& p : a.points)
-      out += csv_field(quantity_label(a.series)) + "," + csv_field(a.series.axis) + "," + g17(p.value) + "," +
-             csv_number(a.series.t_revolutions) + "," + g17(p.error) + "\n";
-  return out;
+      t.add_row({Cell::text(quantity_label(a.series)), Cell::text(a.series.axis), Cell::verbatim(g17(p.value)),
+                 Cell::number(a.series.t_revolutions, "%g"), Cell::verbatim(g17(p.error))});
+  return text::comment_lines("# ", table.provenance()) + t.csv();
 }
 
 std::string format_fits_csv(const ConvergenceTable& table) {
-  std::string out = csv_provenance(table);
-  out +=
-      "quantity,axis,t_revolutions,order,stderr,ci_low,ci_high,r2,n_used,n_dropped,status,"
-      "judgement,floor_value,floor_level,e_inf,e_inf_u,e_inf_roundoff,e_inf_bound,e_inf_p,e_inf_fitted,limit,"
-      "rate,rate_ci_low,rate_ci_high\n";
-  for (const SeriesAnalysis& a : table.analyze()) {
-    const Fit& f = a.fit;
-    const bool ok = asymptotic(f);
-    auto field = [ok](double x) { return ok ? csv_number(x) : std::string(); };
-    out += csv_field(quantity_label(a.series)) + "," + csv_field(a.series.axis) + "," +
-           csv_number(a.series.t_revolutions) + "," + field(f.order) + "," + field(f.std_error) + "," +
-           field(f.ci_low) + "," + field(f.ci_high) + "," + field(f.r2) + "," + std::to_string(f.n_used) + "," +
-           std::to_string(f.n_dropped) + "," + std::string(to_string(f.status)) + "," + csv_field(a.judgement) + "," +
-           csv_number(f.floor_value) + "," + csv_number(f.floor_level) + ",";
-    const Extrapolation& x = a.limit;
-    out += csv_number(x.e_inf) + "," + csv_number(x.u) + "," + csv_number(x.round_off) + "," + csv_number(x.bound) +
-           "," + csv_number(x.p) + "," + csv_number(x.e_inf_fitted) + "," +
-           (a.series.zero_limit ? std::string(to_string(x.status)) : std::string()) + "," + csv_number(f.rate) + "," +
-           csv_number(f.rate_ci_low) + "," + csv_number(f.rate_ci_high) + "\n";
-  }
-  return out;
+  return text::comment_lines("# ", table.provenance()) + fits_table(table.analyze()).csv();
 }
 
 // ---- Markdown ------------------------------------------------------------------------------
 
 std::string format_markdown(const ConvergenceTable& table) {
   const std::vector<SeriesAnalysis> all = table.analyze();
-  const bool variants = has_variants(all);
-  std::string out = "# " + md_cell(table.title().empty() ? "Convergence table" : table.title()) + "\n\n";
+  std::string out = "# " + text::markdown_cell(table.title().empty() ? "Convergence table" : table.title()) + "\n\n";
 
   out += "## Provenance\n\n";
   if (table.provenance().empty()) out += "(none recorded)\n";
-  for (const auto& [k, v] : table.provenance()) out += "- **" + md_cell(k) + "**: " + md_code(v) + "\n";
+  for (const auto& [k, v] : table.provenance())
+    out += "- **" + text::markdown_cell(k) + "**: " + text::markdown_code(v) + "\n";
   out += "\n";
   for (const std::string& n : table.notes()) out += n + "\n\n";
 
@@ -176,66 +253,28 @@ std::string format_markdown(const ConvergenceTable& table) {
       "Richardson extrapolation with the expected order from the finest two levels, \xC2\xB1 u "
       "(its change with one level less), b its round-off bound; `defect` when |e_inf| > k u + b "
       "(convergence.hpp).\n\n";
-  out += "| quantity |";
-  if (variants) out += " variant |";
-  out +=
-      " axis | T [rev] | order | stderr | 95% CI | R\xC2\xB2 | used | dropped | status |"
-      " expected | within | e_inf |\n|:---|";
-  if (variants) out += ":---|";
-  out += ":---|---:|---:|---:|:---:|---:|---:|---:|:---|:---|:---|:---|\n";
-  for (const SeriesAnalysis& a : all) {
-    const Fit& f = a.fit;
-    const bool ok = asymptotic(f);
-    out += "| " + md_cell(a.series.quantity) + " |";
-    if (variants) out += " " + md_cell(a.series.variant) + " |";
-    out += " " + md_cell(a.series.axis) + " | " + time_text(a.series.t_revolutions) + " | ";
-    if (ok)
-      out += num("%.3f", f.order) + " | " + num("%.2g", f.std_error) + " | [" + num("%.3f", f.ci_low) + ", " +
-             num("%.3f", f.ci_high) + "] | " + num("%.6f", f.r2) + " | ";
-    else
-      out += std::string(kDash) + " | " + kDash + " | " + kDash + " | " + kDash + " | ";
-    const std::string lim = limit_text(a);
-    out += std::to_string(f.n_used) + " | " + std::to_string(f.n_dropped) + " | " + md_cell(status_text(f)) + " | " +
-           expected_text(a.series) + " | " + md_cell(within_text(a)) + " | " +
-           (lim.empty() ? std::string(kDash) : md_cell(lim)) + " |\n";
-  }
+  out += fits_table(all).markdown();
   out += "\n";
 
   for (const SeriesAnalysis& a : all) {
     const Series& s = a.series;
     const Fit& f = a.fit;
-    const std::vector<std::string> names = annotation_names(a);
-    out += "## " + md_cell(series_heading(s)) + "\n\n";
-    out += "| " + md_cell(s.axis) + " | h | error | local order |";
-    for (const std::string& n : names) out += " " + md_cell(n) + " |";
-    out += " note |\n|---:|---:|---:|---:|";
-    for (std::size_t i = 0; i < names.size(); ++i) out += "---:|";
-    out += ":---|\n";
-    for (const AnalyzedPoint& p : a.points) {
-      out += "| " + num("%g", p.value) + " | " + num("%.4g", p.h) + " | " + md_or_dash("%.3e", p.error) + " | " +
-             md_or_dash("%.3f", p.local_order) + " |";
-      for (const std::string& n : names) {
-        const double* v = annotation(p, n);
-        out += ' ';
-        if (v) out += md_or_dash("%.4g", *v);
-        out += " |";
-      }
-      out += " " + (p.used ? std::string() : "dropped: " + md_cell(p.drop_reason)) + " |\n";
-    }
+    out += "## " + text::markdown_cell(series_heading(s)) + "\n\n";
+    out += points_table(a).markdown();
     out += "\n**Fit**: ";
     if (asymptotic(f))
       out += "order " + num("%.3f", f.order) + " \xC2\xB1 " + num("%.2g", f.std_error) + ", 95% CI [" +
              num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) + "], R\xC2\xB2 = " + num("%.6f", f.r2) + ", ";
     out += std::to_string(f.n_used) + " used / " + std::to_string(f.n_dropped) + " dropped, status **" +
-           md_cell(status_text(f)) + "**";
-    if (!f.note.empty()) out += " (" + md_cell(f.note) + ")";
+           text::markdown_cell(status_text(f)) + "**";
+    if (!f.note.empty()) out += " (" + text::markdown_cell(f.note) + ")";
     out += ". Expected order: " + expected_text(s);
-    if (!s.p_reason.empty()) out += " (" + md_cell(s.p_reason) + ")";
+    if (!s.p_reason.empty()) out += " (" + text::markdown_cell(s.p_reason) + ")";
     if (!std::isnan(s.p_expected)) {
       if (!asymptotic(f))
         out += ", no asymptotic fit to compare";
       else if (a.judgement.rfind("not judged", 0) == 0)
-        out += ", " + md_cell(a.judgement);
+        out += ", " + text::markdown_cell(a.judgement);
       else
         out += a.within_expected ? ", 95% CI within it" : ", 95% CI NOT within it";
     }
@@ -244,12 +283,12 @@ std::string format_markdown(const ConvergenceTable& table) {
       const Extrapolation& x = a.limit;
       out += "**Limit** (h \xE2\x86\x92 0): ";
       if (x.status == LimitStatus::not_tested)
-        out += "not tested (" + md_cell(x.note) + ").\n\n";
+        out += "not tested (" + text::markdown_cell(x.note) + ").\n\n";
       else
         out += "e_inf = " + num("%.3e", x.e_inf) + " (next pair " + num("%.3e", x.e_inf_next) +
                "), u = " + num("%.2e", x.u) + ", b = " + num("%.2e", x.round_off) +
                ", k u + b = " + num("%.2e", x.bound) + " with order " + num("%g", x.p) + " (" + x.p_source +
-               "); with the fitted order: " + md_or_dash("%.3e", x.e_inf_fitted) + ". **" +
+               "); with the fitted order: " + text::number_or_dash("%.3e", x.e_inf_fitted) + ". **" +
                std::string(to_string(x.status)) + "**.\n\n";
     }
   }
@@ -260,89 +299,26 @@ std::string format_markdown(const ConvergenceTable& table) {
 
 std::string format_latex(const ConvergenceTable& table) {
   const std::vector<SeriesAnalysis> all = table.analyze();
-  const bool variants = has_variants(all);
   const std::string title = table.title().empty() ? "Convergence table" : table.title();
   std::string out = "% " + one_line(title) + "\n";
   out += "% Generated from the convergence table (kelvin); do not edit. Needs \\usepackage{booktabs}.\n";
-  for (const auto& [k, v] : table.provenance()) out += "% " + one_line(k) + ": " + one_line(v) + "\n";
+  out += text::comment_lines("% ", table.provenance());
   for (const std::string& n : table.notes()) out += "% note: " + one_line(n) + "\n";
   out += "\n";
 
-  // Summary of fits.
-  out += "\\begin{table}[htbp]\n\\centering\n";
-  out += "\\caption{" + tex_escape(title) +
-         ": fitted orders (least squares on log-log axes, 95\\% CI from Student $t$)}\n";
-  out += std::string("\\begin{tabular}{l") + (variants ? "l" : "") + "lrrrcrrrll}\n\\toprule\n";
-  out += "Quantity & ";
-  if (variants) out += "Variant & ";
-  out +=
-      "Axis & $T$ [rev] & Order & Std.\\ error & 95\\% CI & $R^2$ & Used & Dropped & "
-      "Expected & $e_\\infty$ \\\\\n\\midrule\n";
-  for (const SeriesAnalysis& a : all) {
-    const Fit& f = a.fit;
-    out += tex_escape(a.series.quantity) + " & ";
-    if (variants) out += tex_escape(a.series.variant) + " & ";
-    out += tex_escape(a.series.axis) + " & " + tex_time(a.series.t_revolutions) + " & ";
-    if (asymptotic(f))
-      out += tex_number("%.3f", f.order) + " & " + tex_number("%.2g", f.std_error) + " & $[" + num("%.3f", f.ci_low) +
-             ", " + num("%.3f", f.ci_high) + "]$ & " + tex_number("%.6f", f.r2) + " & ";
-    else
-      out += "\\multicolumn{4}{c}{" + tex_escape(status_text(f)) + "} & ";
-    out += std::to_string(f.n_used) + " & " + std::to_string(f.n_dropped) + " & ";
-    if (std::isnan(a.series.p_expected))
-      out += "---";
-    else
-      out += "$" + num("%g", a.series.p_expected) + " \\pm " + num("%g", a.series.p_tolerance) + "$ (" +
-             tex_escape(a.judgement) + ")";
-    out += " & ";
-    if (!a.series.zero_limit)
-      out += "---";
-    else if (a.limit.status == LimitStatus::not_tested)
-      out += "not tested";
-    else
-      out += tex_sci(a.limit.e_inf) + " $\\pm$ " + tex_sci(a.limit.u) + " (" + std::string(to_string(a.limit.status)) +
-             ")";
-    out += " \\\\\n";
-  }
-  out += "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
-
-  // One table of points per series.
+  // Summary of fits, then one table of points per series.
+  out += fits_table(all).latex_float(tex_escape(title) +
+                                     ": fitted orders (least squares on log-log axes, 95\\% CI from Student $t$)") +
+         "\n";
   for (const SeriesAnalysis& a : all) {
     const Series& s = a.series;
-    const std::vector<std::string> names = annotation_names(a);
-    out += "\\begin{table}[htbp]\n\\centering\n";
     std::string caption = s.quantity;
     if (!s.variant.empty()) caption += " (" + s.variant + ")";
     caption += ", axis " + s.axis + ", " +
                (std::isnan(s.t_revolutions) ? std::string("whole run")
                                             : "T = " + num("%g", s.t_revolutions) + " revolutions") +
                ", " + h_rule(s.axis);
-    out += "\\caption{" + tex_escape(caption) + "}\n";
-    out += "\\begin{tabular}{rrrr" + std::string(names.size(), 'r') + "p{5cm}}\n\\toprule\n";
-    out += tex_escape(s.axis) + " & $h$ & Error & Local order";
-    for (const std::string& n : names) out += " & " + tex_escape(n);
-    out += " & Note \\\\\n\\midrule\n";
-    for (const AnalyzedPoint& p : a.points) {
-      out += tex_number("%g", p.value) + " & " + tex_number("%.4g", p.h) + " & " + tex_sci(p.error) + " & " +
-             tex_number("%.3f", p.local_order);
-      for (const std::string& n : names) {
-        const double* v = annotation(p, n);
-        out += " & " + (v ? tex_number("%.4g", *v) : std::string());
-      }
-      out += " & " + (p.used ? std::string() : "dropped: " + tex_escape(p.drop_reason)) + " \\\\\n";
-    }
-    out += "\\midrule\n";
-    const std::size_t n_cols = 5 + names.size();
-    const Fit& f = a.fit;
-    std::string fit_line;
-    if (asymptotic(f))
-      fit_line = "Order $" + num("%.3f", f.order) + " \\pm " + num("%.2g", f.std_error) + "$, 95\\% CI $[" +
-                 num("%.3f", f.ci_low) + ", " + num("%.3f", f.ci_high) + "]$, $R^2 = " + num("%.6f", f.r2) + "$";
-    else
-      fit_line = tex_escape(status_text(f)) + (f.note.empty() ? std::string() : " (" + tex_escape(f.note) + ")");
-    fit_line += "; " + std::to_string(f.n_used) + " used, " + std::to_string(f.n_dropped) + " dropped";
-    out += "\\multicolumn{" + std::to_string(n_cols) + "}{l}{" + fit_line + "} \\\\\n";
-    out += "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
+    out += points_table(a).latex_float(tex_escape(caption)) + "\n";
   }
   return out;
 }
@@ -446,11 +422,6 @@ std::string format_json(const ConvergenceTable& table) { return to_json(table).d
 namespace kelvin::study {
 
 namespace {
-std::string plot_provenance(const ConvergenceTable& table) {
-  std::string out;
-  for (const auto& [k, v] : table.provenance()) out += "# " + k + ": " + v + "\n";
-  return out;
-}
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (char c : s) out += c == '"' ? '\'' : c;
@@ -459,7 +430,7 @@ std::string quoted(const std::string& s) {
 }  // namespace
 
 std::string format_plot_data(const ConvergenceTable& table) {
-  std::string out = plot_provenance(table);
+  std::string out = text::comment_lines("# ", table.provenance());
   const auto an = table.analyze();
   for (std::size_t i = 0; i < an.size(); ++i) {
     const SeriesAnalysis& a = an[i];
@@ -478,7 +449,7 @@ std::string format_plot_data(const ConvergenceTable& table) {
 }
 
 std::string format_plot_index(const ConvergenceTable& table) {
-  std::string out = plot_provenance(table);
+  std::string out = text::comment_lines("# ", table.provenance());
   out += "# index quantity axis t_revolutions variant order log_constant status\n";
   const auto an = table.analyze();
   for (std::size_t i = 0; i < an.size(); ++i) {

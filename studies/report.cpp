@@ -36,6 +36,9 @@ std::string read_text(const fs::path& p) {
 }
 
 std::string fmt(const char* f, double x) { return text::number(f, x); }
+using text::Align;
+using text::Cell;
+using text::Column;
 
 // A JSON number, or NaN for null / absent.
 double number(const json& j, const char* key) {
@@ -50,20 +53,6 @@ std::string text(const json& j, const char* key) {
 std::string trev_text(double T) {
   if (std::isnan(T)) return "the whole run";
   return "T = " + fmt("%g", T) + (T == 1 ? " revolution" : " revolutions");
-}
-
-// Markdown table cell: no newlines, pipes escaped.
-std::string cell(std::string s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '\n' || c == '\r')
-      out += ' ';
-    else if (c == '|')
-      out += "\\|";
-    else
-      out += c;
-  }
-  return out;
 }
 
 // Rows of a CSV file after its '#' lines: the header, then the records (RFC 4180 quoting).
@@ -282,9 +271,17 @@ std::string numbers_paragraph(const Study& s) {
 std::string fits_table(const Study& s) {
   const json& series = s.conv.contains("series") ? s.conv["series"] : json::array();
   if (series.empty()) return "";
-  std::string t =
-      "| quantity | variant | axis | T [rev] | order | 95% CI | R² | used / dropped | status | expected | within |\n"
-      "|:---|:---|:---|---:|---:|:---:|---:|---:|:---|:---|:---|\n";
+  text::Table t({{"quantity", "", "", Align::left},
+                 {"variant", "", "", Align::left},
+                 {"axis", "", "", Align::left},
+                 {"T [rev]"},
+                 {"order"},
+                 {"95% CI", "", "", Align::center},
+                 {"R²"},
+                 {"used / dropped"},
+                 {"status", "", "", Align::left},
+                 {"expected", "", "", Align::left},
+                 {"within", "", "", Align::left}});
   for (const auto& sr : series) {
     const json& fit = sr.contains("fit") ? sr["fit"] : json();
     const bool asym = text(fit, "status") == "asymptotic" && !std::isnan(number(fit, "order"));
@@ -292,27 +289,33 @@ std::string fits_table(const Study& s) {
     std::string within = "—";
     if (asym && fit.contains("within_expected") && fit["within_expected"].is_boolean())
       within = fit["within_expected"].get<bool>() ? "yes" : "no";
-    t += "| " + cell(text(sr, "quantity")) + " | " + cell(text(sr, "variant").empty() ? "—" : text(sr, "variant")) +
-         " | " + cell(text(sr, "axis")) + " | " + (std::isnan(T) ? "whole run" : fmt("%g", T)) + " | " +
-         (asym ? fmt("%.3f", number(fit, "order")) : "—") + " | " +
-         (asym ? "[" + fmt("%.3f", number(fit, "ci_low")) + ", " + fmt("%.3f", number(fit, "ci_high")) + "]" : "—") +
-         " | " + (asym ? fmt("%.6f", number(fit, "r2")) : "—") + " | " + fmt("%.0f", number(fit, "n_used")) + " / " +
-         fmt("%.0f", number(fit, "n_dropped")) + " | " + cell(asym ? "asymptotic" : "not asymptotic") + " | " +
-         cell(expected_phrase(sr).empty() ? "—" : expected_phrase(sr)) + " | " + within + " |\n";
+    t.add_row(
+        {Cell::text(text(sr, "quantity")), Cell::text(text(sr, "variant").empty() ? "—" : text(sr, "variant")),
+         Cell::text(text(sr, "axis")), Cell::text(std::isnan(T) ? "whole run" : fmt("%g", T)),
+         Cell::text(asym ? fmt("%.3f", number(fit, "order")) : "—"),
+         Cell::text(asym ? "[" + fmt("%.3f", number(fit, "ci_low")) + ", " + fmt("%.3f", number(fit, "ci_high")) + "]"
+                         : "—"),
+         Cell::text(asym ? fmt("%.6f", number(fit, "r2")) : "—"),
+         Cell::text(fmt("%.0f", number(fit, "n_used")) + " / " + fmt("%.0f", number(fit, "n_dropped"))),
+         Cell::text(asym ? "asymptotic" : "not asymptotic"),
+         Cell::text(expected_phrase(sr).empty() ? "—" : expected_phrase(sr)), Cell::text(within)});
   }
-  return t;
+  return t.markdown();
 }
 
 std::string gate_table(const Study& s) {
   if (s.gate.is_null() || !s.gate.contains("verdicts")) return "";
-  std::string t = "| variant | fit | gate | expected | verdict |\n|---|---|---|---|---|\n";
+  auto col = [](const char* name) { return Column{name, "", "", Align::none}; };
+  text::Table t({col("variant"), col("fit"), col("gate"), col("expected"), col("verdict")});
   for (const auto& g : s.gate["verdicts"])
-    t += "| " + cell(text(g, "variant").empty() ? "—" : text(g, "variant")) + " | " + cell(text(g, "detail")) + " | " +
-         (g.value("passed", false) ? "pass" : "fail") + " | " + cell(text(g, "expect")) + " | " +
-         (g.value("as_expected", false) ? "as expected" : "**NOT as expected**") + " |\n";
-  return t;
+    t.add_row({Cell::text(text(g, "variant").empty() ? "—" : text(g, "variant")), Cell::text(text(g, "detail")),
+               Cell::text(g.value("passed", false) ? "pass" : "fail"), Cell::text(text(g, "expect")),
+               Cell::text(g.value("as_expected", false) ? "as expected" : "**NOT as expected**")});
+  return t.markdown();
 }
 
+// The Cases table from cases.csv: the columns of `cols` that the file has, numbers shown in
+// their format (a field that is not a number as it stands), an empty field as "—".
 std::string cases_table(const Study& s) {
   if (s.cases.size() < 2) return "";
   const auto& h = s.cases.front();
@@ -326,23 +329,21 @@ std::string cases_table(const Study& s) {
                       {"steps", "steps", nullptr},
                       {"wall_seconds", "wall [s]", "%.2f"},
                       {"ns_per_particle_step", "ns per point-step", "%.1f"},
-                      {"max_energy_error", "max \\|dH\\|/avail", "%.3e"},
+                      {"max_energy_error", "max |dH|/avail", "%.3e"},
                       {"energy_drift_per_rev", "drift /rev", "%.2e"},
                       {"momentum_drift", "momentum drift", "%.2e"}};
   std::vector<std::pair<const Col*, std::size_t>> have;
+  std::vector<Column> columns;
   for (const auto& c : cols) {
     const auto it = std::find(h.begin(), h.end(), c.key);
-    if (it != h.end()) have.emplace_back(&c, static_cast<std::size_t>(it - h.begin()));
+    if (it == h.end()) continue;
+    have.emplace_back(&c, static_cast<std::size_t>(it - h.begin()));
+    columns.push_back({c.title, "", "", c.f ? Align::right : Align::none});
   }
   if (have.empty()) return "";
-  std::string t = "|", sep = "|";
-  for (const auto& [c, i] : have) {
-    t += " " + std::string(c->title) + " |";
-    sep += c->f ? "---:|" : "---|";
-  }
-  t += "\n" + sep + "\n";
+  text::Table t(std::move(columns));
   for (std::size_t r = 1; r < s.cases.size(); ++r) {
-    t += "|";
+    std::vector<Cell> row;
     for (const auto& [c, i] : have) {
       const std::string v = i < s.cases[r].size() ? s.cases[r][i] : "";
       std::string shown = v;
@@ -351,11 +352,11 @@ std::string cases_table(const Study& s) {
         const double x = std::strtod(v.c_str(), &end);
         if (end && *end == '\0') shown = fmt(c->f, x);
       }
-      t += " " + cell(shown.empty() ? "—" : shown) + " |";
+      row.push_back(Cell::text(shown.empty() ? "—" : shown));
     }
-    t += "\n";
+    t.add_row(std::move(row));
   }
-  return t;
+  return t.markdown();
 }
 
 // report.md without its title, description and Reproduce line, and without the convergence
@@ -462,16 +463,22 @@ std::string render_reports_readme(const fs::path& reports_dir, const Provenance&
       "`studies/figures/`) and regenerates this page; `kelvin report` alone regenerates only the page.\n\n";
   double total = 0;
   bool all_known = true;
-  md += "| study | what it measures | result | cases | compute time |\n|---|---|---|---:|---:|\n";
+  text::Table index({{"study", "", "", Align::none},
+                     {"what it measures", "", "", Align::none},
+                     {"result", "", "", Align::none},
+                     {"cases"},
+                     {"compute time"}});
   for (const auto& s : studies) {
     const std::size_t n_cases = s.cases.size() > 1 ? s.cases.size() - 1 : 0;
-    md += "| [" + s.name + "](#" + anchor_of(s.name) + ") | " + cell(text(s.conv, "title")) + " | " +
-          cell(headline(s)) + " | " + std::to_string(n_cases) + " | " + duration_text(s.compute_seconds) + " |\n";
+    index.add_row({Cell::text("[" + s.name + "](#" + anchor_of(s.name) + ")"), Cell::text(text(s.conv, "title")),
+                   Cell::text(headline(s)), Cell::text(std::to_string(n_cases)),
+                   Cell::text(duration_text(s.compute_seconds))});
     if (std::isnan(s.compute_seconds))
       all_known = false;
     else
       total += s.compute_seconds;
   }
+  md += index.markdown();
   md +=
       "\nCompute time: the sum of the cases' wall times (the time-stepping loops, one core each) as recorded in each "
       "`cases.csv`; " +
@@ -505,7 +512,7 @@ std::string render_reports_readme(const fs::path& reports_dir, const Provenance&
       md += "### Figures\n\n";
       for (const auto& f : s.figures) {
         ++fig_no;
-        md += "![" + cell(fs::path(f.file).stem().string()) + "](" + s.name + "/" + f.file + ")\n\n";
+        md += "![" + text::markdown_cell(fs::path(f.file).stem().string()) + "](" + s.name + "/" + f.file + ")\n\n";
         md += "*Figure " + std::to_string(fig_no) + " (`" + s.name + "/" + f.file + "`).* " +
               (f.caption.empty() ? std::string("(no caption file)") : f.caption) + "\n\n";
       }

@@ -848,46 +848,46 @@ StudyResult merge_study(const StudySpec& spec, const std::vector<CaseSpec>& case
 
 namespace {
 
-std::string cases_csv(const StudyResult& r, const std::string& prov_lines) {
-  std::string out = prov_lines;
-  out +=
-      "index,label,hash,steps,wall_seconds,steps_per_second,ns_per_particle_step,n_particles,n_tracers,"
-      "max_energy_error,energy_drift_per_rev,energy_drift_share,momentum_drift,noise_growth_max,disordered_at_revolutions,"
-      "disorder\n";
+// The cases, one row each: cases.csv (every number exact but the timings, %.6g; the hash,
+// particle and tracer counts, the disorder time) and the Cases table of report.md.
+text::Table cases_table(const StudyResult& r) {
+  using text::Align;
+  using text::Cell;
+  auto csv = [](const char* name) { return text::Column{name, "", "", Align::right, true, false, false}; };
+  text::Table t({{"index", "#"},
+                 {"label", "case", "", Align::none},
+                 csv("hash"),
+                 {"steps", "steps"},
+                 {"wall_seconds", "wall [s]"},
+                 {"steps_per_second", "steps/s"},
+                 {"ns_per_particle_step", "ns per point-step"},
+                 csv("n_particles"),
+                 csv("n_tracers"),
+                 {"max_energy_error", "max |dH|/avail"},
+                 {"energy_drift_per_rev", "drift /rev"},
+                 {"energy_drift_share", "drift share"},
+                 {"momentum_drift", "momentum drift"},
+                 {"noise_growth_max", "noise growth"},
+                 csv("disordered_at_revolutions"),
+                 {"disorder", "disorder", "", Align::left}});
   for (std::size_t i = 0; i < r.records.size(); ++i) {
     const auto& c = r.records[i];
-    out += std::to_string(i) + "," + c.label + "," + c.hash + "," + std::to_string(c.steps) + "," +
-           num("%.6g", c.wall_seconds) + "," + num("%.6g", c.steps_per_second) + "," +
-           num("%.6g", c.ns_per_particle_step) + "," + std::to_string(c.n_particles) + "," +
-           std::to_string(c.n_tracers) + "," + num("%.17g", c.max_energy_error) + "," +
-           num("%.17g", c.energy_drift_per_rev) + "," + num("%.17g", c.energy_drift_share) + "," +
-           num("%.17g", c.momentum_drift) + "," + num("%.17g", c.noise_growth_max) + "," +
-           num("%.17g", revolutions(c.disordered_at, c.revolution_period)) + "," +
-           (std::isnan(c.disordered_at) ? std::string("ordered") : disorder_at(c, c.disordered_at)) + "\n";
+    const bool ordered = std::isnan(c.disordered_at);
+    const std::string disorder = ordered ? std::string() : disorder_at(c, c.disordered_at);
+    t.add_row(
+        {Cell::text(std::to_string(i)),
+         Cell::per_format(Cell::text(c.label.empty() ? "—" : c.label), Cell::text(c.label), Cell::text(c.label)),
+         Cell::text(c.hash), Cell::text(std::to_string(c.steps)), Cell::number(c.wall_seconds, "%.2f", "%.6g"),
+         Cell::number(c.steps_per_second, "%.0f", "%.6g"), Cell::number(c.ns_per_particle_step, "%.1f", "%.6g"),
+         Cell::text(std::to_string(c.n_particles)), Cell::text(std::to_string(c.n_tracers)),
+         Cell::number(c.max_energy_error, "%.3e"), Cell::number(c.energy_drift_per_rev, "%.2e"),
+         Cell::number(c.energy_drift_share, "%.2f"), Cell::number(c.momentum_drift, "%.2e"),
+         Cell::number(c.noise_growth_max, "%.3g"),
+         Cell::number(revolutions(c.disordered_at, c.revolution_period), "%g"),
+         Cell::per_format(Cell::text(ordered ? "ordered" : "**" + disorder + "**"),
+                          Cell::text(ordered ? "ordered" : disorder), Cell::text(ordered ? "ordered" : disorder))});
   }
-  return out;
-}
-
-std::string md_or_dash(const char* f, double v) {
-  const std::string s = num(f, v);
-  return s.empty() ? "—" : s;
-}
-
-std::string cases_md(const StudyResult& r) {
-  std::string out =
-      "| # | case | steps | wall [s] | steps/s | ns per point-step | max \\|dH\\|/avail | drift /rev | drift share | "
-      "momentum drift | noise growth | disorder |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---|\n";
-  for (std::size_t i = 0; i < r.records.size(); ++i) {
-    const auto& c = r.records[i];
-    out += "| " + std::to_string(i) + " | " + (c.label.empty() ? "—" : c.label) + " | " + std::to_string(c.steps) +
-           " | " + md_or_dash("%.2f", c.wall_seconds) + " | " + md_or_dash("%.0f", c.steps_per_second) + " | " +
-           md_or_dash("%.1f", c.ns_per_particle_step) + " | " + md_or_dash("%.3e", c.max_energy_error) + " | " +
-           md_or_dash("%.2e", c.energy_drift_per_rev) + " | " + md_or_dash("%.2f", c.energy_drift_share) + " | " +
-           md_or_dash("%.2e", c.momentum_drift) + " | " + md_or_dash("%.3g", c.noise_growth_max) + " | " +
-           (std::isnan(c.disordered_at) ? std::string("ordered") : "**" + disorder_at(c, c.disordered_at) + "**") +
-           " |\n";
-  }
-  return out;
+  return t;
 }
 
 std::string gate_md(const StudySpec& spec, const StudyResult& r) {
@@ -918,7 +918,10 @@ std::string gate_md(const StudySpec& spec, const StudyResult& r) {
     os << "; energy (largest |H - H(0)| / available energy up to the gate time, every step, <= "
        << spec.gate.energy_factor << " x that of " << spec.gate.energy_reference << ")";
   os << ".\n\n";
-  os << "| variant | order | e_inf | checks | gate | failed | expected | verdict |\n|---|---|---|---|---|---|---|---|\n";
+  using text::Cell;
+  auto col = [](const char* name) { return text::Column{name, "", "", text::Align::none}; };
+  text::Table t({col("variant"), col("order"), col("e_inf"), col("checks"), col("gate"), col("failed"), col("expected"),
+                 col("verdict")});
   for (const auto& g : r.gate) {
     const std::string order =
         g.fit.status == FitStatus::asymptotic
@@ -931,10 +934,11 @@ std::string gate_md(const StudySpec& spec, const StudyResult& r) {
     std::string detail = g.detail;
     for (char& ch : detail)
       if (ch == '|') ch = '/';
-    os << "| " << (g.variant.empty() ? "—" : g.variant) << " | " << order << " | " << einf << " | " << detail << " | "
-       << (g.passed ? "pass" : "fail") << " | " << (g.failed_checks().empty() ? "—" : g.failed_checks()) << " | "
-       << g.expect << " | " << (g.as_expected ? "as expected" : "**UNEXPECTED**") << " |\n";
+    t.add_row({Cell::text(g.variant.empty() ? "—" : g.variant), Cell::text(order), Cell::text(einf), Cell::text(detail),
+               Cell::text(g.passed ? "pass" : "fail"), Cell::text(g.failed_checks().empty() ? "—" : g.failed_checks()),
+               Cell::text(g.expect), Cell::text(g.as_expected ? "as expected" : "**UNEXPECTED**")});
   }
+  os << t.markdown();
   os << "\nOverall: " << (r.gate_ok() ? "every verdict as expected." : "**at least one verdict is unexpected.**")
      << "\n";
   return os.str();
@@ -983,12 +987,12 @@ std::vector<std::string> write_study_outputs(const std::filesystem::path& out, c
                                              const StudyResult& result, const Provenance& prov,
                                              const std::filesystem::path& work) {
   bool copied_snapshots = false;
-  std::string prov_lines;
-  for (const auto& [k, v] : result.table.provenance()) prov_lines += "# " + k + ": " + v + "\n";
+  const std::string prov_lines = text::comment_lines("# ", result.table.provenance());
   std::vector<std::pair<std::string, std::string>> files;
   files.emplace_back("errors.csv", format_errors_csv(result.table));
   files.emplace_back("fits.csv", format_fits_csv(result.table));
-  files.emplace_back("cases.csv", cases_csv(result, prov_lines));
+  const text::Table cases = cases_table(result);
+  files.emplace_back("cases.csv", prov_lines + cases.csv());
   const std::string conv_md = format_markdown(result.table);
   files.emplace_back("convergence.md", conv_md);
   files.emplace_back("convergence.tex", format_latex(result.table));
@@ -1032,7 +1036,7 @@ std::vector<std::string> write_study_outputs(const std::filesystem::path& out, c
     for (const auto& n : wp.notes) report += n + "\n\n";
     report += work_precision_markdown_rows(wp) + "\n" + reading_paragraph(wp) + "\n\n";
   }
-  report += "## Cases\n\n" + cases_md(result) + "\n## Convergence\n\n" + conv_md;
+  report += "## Cases\n\n" + cases.markdown() + "\n## Convergence\n\n" + conv_md;
   files.emplace_back("report.md", report);
   ensure_directory(out);
   write_files_atomic(out, files);

@@ -63,3 +63,50 @@ TEST(Text, ARowOfTheWrongWidthIsRefused) {
   EXPECT_THROW(t.add_row({Cell::text("only one")}), std::invalid_argument);
   EXPECT_THROW(Table({}), std::invalid_argument);
 }
+
+TEST(Text, AlignmentsRenderInMarkdownAndLatex) {
+  Table t({{"l", "", "", Align::left},
+           {"r"},
+           {"c", "", "", Align::center},
+           {"n", "", "", Align::none},
+           {"p", "", "", Align::left, true, true, true, "p{5cm}"}});
+  t.add_row({Cell::text("a"), Cell::text("b"), Cell::text("c"), Cell::text("d"), Cell::text("e")});
+  EXPECT_EQ(t.markdown(), "| l | r | c | n | p |\n|:---|---:|:---:|---|:---|\n| a | b | c | d | e |\n");
+  EXPECT_EQ(t.latex_tabular().substr(0, 30), "\\begin{tabular}{lrclp{5cm}}\n\\t");
+}
+
+TEST(Text, ASpanningCellCoversItsLatexColumnsOnly) {
+  Table t({{"q", "", "", Align::left}, {"csv_only", "", "", Align::right, true, false, false}, {"a"}, {"b"}, {"c"}});
+  t.add_row({Cell::text("x"), Cell::number(1.0, "%g"),
+             Cell::per_format(Cell::number(NAN, "%g"), Cell::text(""), Cell::text("not_asymptotic"))
+                 .spanning(2, Align::center),
+             Cell::number(NAN, "%g"), Cell::number(2.5, "%g")});
+  t.set_latex_footer(Cell::verbatim("fit: $p = 2$"));
+  EXPECT_EQ(t.markdown(), "| q | a | b | c |\n|:---|---:|---:|---:|\n| x | \xE2\x80\x94 | \xE2\x80\x94 | 2.5 |\n");
+  EXPECT_EQ(t.csv(), "q,csv_only,a,b,c\nx,1,,,2.5\n");
+  EXPECT_EQ(t.latex_tabular(),
+            "\\begin{tabular}{lrrr}\n\\toprule\nq & a & b & c \\\\\n\\midrule\n"
+            "x & \\multicolumn{2}{c}{not\\_asymptotic} & $2.5$ \\\\\n"
+            "\\midrule\n\\multicolumn{4}{l}{fit: $p = 2$} \\\\\n\\bottomrule\n\\end{tabular}\n");
+  EXPECT_THROW(Cell::text("x").spanning(0, Align::left), std::invalid_argument);
+}
+
+TEST(Text, ANumberMayCarryItsOwnCsvFormat) {
+  // A timing in %.6g; NaN is still an empty field, infinity is spelled out.
+  EXPECT_EQ(Cell::number(0.123456789, "%.2f", "%.6g").csv(), "0.123457");
+  EXPECT_EQ(Cell::number(0.123456789, "%.2f", "%.6g").markdown(), "0.12");
+  EXPECT_EQ(Cell::number(NAN, "%.2f", "%.6g").csv(), "");
+  EXPECT_EQ(Cell::number(INFINITY, "%.2f", "%.6g").csv(), "inf");
+  EXPECT_EQ(Cell::sci(1.5e-9, "%.3e").markdown(), "1.500e-09");
+  EXPECT_EQ(Cell::verbatim("a|b_c").markdown(), "a|b_c");
+  EXPECT_EQ(Cell::verbatim("a|b_c").latex(), "a|b_c");
+}
+
+TEST(Text, TheFloatAndTheCommentLinesWrapTheTable) {
+  Table t({{"a"}});
+  t.add_row({Cell::integer(3)});
+  EXPECT_EQ(t.latex_float("Cap \\& more"),
+            "\\begin{table}[htbp]\n\\centering\n\\caption{Cap \\& more}\n" + t.latex_tabular() + "\\end{table}\n");
+  EXPECT_EQ(comment_lines("# ", {{"commit", "abc"}, {"command", "kelvin\nstudy"}}),
+            "# commit: abc\n# command: kelvin study\n");
+}
