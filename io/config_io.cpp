@@ -1549,18 +1549,14 @@ std::string config_keys_markdown() {
        "  non-zero mode; every initial state needs a depth h0 > 0 (and finite) at every particle (checked when the lattice is\n  built, before any step: the vortices fail it when `initial.q_amp` is too large for physics.H); the vortices and the wave need a periodic domain; each `rings[].sample_M` divides `rings[].M`; `controls.grid_gradient` (and its alias `grid_gradient_force`), `controls.tracers_follow_mean_velocity` and `controls.force_kernel_scale` are HPM only; `sph.viscosity_alpha` and `sph.viscosity_beta` SPH only; a grid-gradient force and a kernel scale other than 1 exclude each other.\n"
        "- Keys of the other initial conditions are accepted and ignored (so `--set initial.kind=...` works).\n"
        "- `[[rings]]` may repeat; without it the run has no tracer loops. Revolution = 4*pi/|f0|.\n"
-       "- The `controls` keys are DELIBERATELY WRONG negative controls (docs/method.md section 7): never for a real result.\n\n"
-       "| Key | Type | Default | Unit | Allowed | Description |\n"
-       "|---|---|---|---|---|---|\n";
-  auto cell = [](std::string s) {
-    std::string out;
-    for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
-    return out;
-  };
+       "- The `controls` keys are DELIBERATELY WRONG negative controls (docs/method.md section 7): never for a real result.\n\n";
+  auto col = [](const char* name) { return text::Column{name, "", "", text::Align::none}; };
+  text::Table t({col("Key"), col("Type"), col("Default"), col("Unit"), col("Allowed"), col("Description")});
   for (const auto& k : config_keys())
-    o << "| `" << k.name << "` | " << cell(k.type) << " | "
-      << (k.default_is_value ? "`" + cell(k.default_text) + "`" : cell(k.default_text)) << " | " << cell(k.unit)
-      << " | " << cell(k.allowed) << " | " << cell(k.doc) << " |\n";
+    t.add_row({text::Cell::code(k.name), text::Cell::text(k.type),
+               k.default_is_value ? text::Cell::code(k.default_text) : text::Cell::text(k.default_text),
+               text::Cell::text(k.unit), text::Cell::text(k.allowed), text::Cell::text(k.doc)});
+  o << t.markdown();
   return o.str();
 }
 
