@@ -2,18 +2,12 @@
 // (solver/diagnostics/pv.hpp, patch_pv.hpp) as text. See pv_csv.hpp.
 #include "io/pv_csv.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "io/text.hpp"
 
 namespace kelvin {
-
-namespace {
-// Every number exact (%.17g), NaN and infinities spelled the same on every platform (io/text.hpp).
-void put(std::string& out, double x) { out += text::exact(x); }
-void put(std::string& out, long n) { out += std::to_string(n); }
-void put(std::string& out, std::size_t n) { out += std::to_string(n); }
-}  // namespace
 
 namespace {
 
@@ -57,15 +51,12 @@ std::string pv_csv_header() {
   return s;
 }
 
+// Every number exact, NaN and infinities spelled the same on every platform (text::CsvLine).
 std::string pv_csv_row(const PvSample& smp) {
   std::string s;
-  bool first = true;
-  for (const auto& c : kColumns) {
-    if (!first) s += ',';
-    first = false;
-    put(s, smp.*(c.field));
-  }
-  s += '\n';
+  text::CsvLine line(s);
+  for (const auto& c : kColumns) line << smp.*(c.field);
+  line.end();
   return s;
 }
 
@@ -77,29 +68,16 @@ std::string pv_loops_csv_header() {
 std::string pv_loops_csv_rows(const PvSample& smp) {
   std::string s;
   for (const auto& l : smp.loops) {
-    put(s, smp.t);
-    s += ',';
-    put(s, smp.revolutions);
-    s += ',';
-    put(s, l.ring);
-    s += ',';
-    put(s, l.M);
-    s += ',';
+    text::CsvLine line(s);
+    line << smp.t << smp.revolutions << l.ring << l.M;
     for (double x : {l.circulation, l.area, l.particle_sum, l.particle_sum_now, l.grid_sum, l.grid_zeta, l.grid_area,
-                     l.stokes_particles, l.stokes_grid, l.stokes_grid_split}) {
-      put(s, x);
-      s += ',';
-    }
-    if (l.computable) {
-      put(s, l.inside);
-      s += ',';
-      put(s, l.inside_change);
-      s += ',';
-      put(s, l.grid_inside);
-      s += '\n';
-    } else {
-      s += "nan,nan,nan\n";  // past the inside test's limits (pv.hpp)
-    }
+                     l.stokes_particles, l.stokes_grid, l.stokes_grid_split})
+      line << x;
+    if (l.computable)
+      line << l.inside << l.inside_change << l.grid_inside;
+    else
+      line << NAN << NAN << NAN;  // past the inside test's limits (pv.hpp)
+    line.end();
   }
   return s;
 }
@@ -113,25 +91,17 @@ std::string patch_pv_csv_header() {
 std::string patch_pv_csv_rows(const PatchPvSample& s) {
   std::string o;
   for (const PatchPvRow& r : s.rows) {
-    put(o, r.t);
-    o += ',';
-    put(o, r.revolutions);
-    o += ',';
-    o += std::to_string(r.cells);
-    o += ',';
+    text::CsvLine line(o);
+    line << r.t << r.revolutions << r.cells;
     for (double x :
          {r.da, r.boundary_circulation, r.cells_circulation, r.closure_abs_sum, r.q_background, r.q_scale, r.q_min,
-          r.q_max, r.drift_rms, r.drift_max, r.drift_rms_abs, r.drift_max_abs, r.jacobian_min, r.jacobian_max}) {
-      put(o, x);
-      o += ',';
-    }
-    o += std::to_string(r.folded);
+          r.q_max, r.drift_rms, r.drift_max, r.drift_rms_abs, r.drift_max_abs, r.jacobian_min, r.jacobian_max})
+      line << x;
+    line << r.folded;
     for (double x : {r.q2, r.q3, r.qa2, r.q2_rel, r.q3_rel, r.qa2_rel, r.depth_scale, r.depth_diff_mean,
-                     r.depth_diff_rms, r.depth_diff_max}) {
-      o += ',';
-      put(o, x);
-    }
-    o += '\n';
+                     r.depth_diff_rms, r.depth_diff_max})
+      line << x;
+    line.end();
   }
   return o;
 }
@@ -145,13 +115,10 @@ std::string patch_cells_csv_rows(const PatchPvSample& s, std::size_t c) {
   for (std::size_t i = 0; i < c; ++i)
     for (std::size_t j = 0; j < c; ++j) {
       const std::size_t k = i * c + j;
-      put(o, s.t);
-      o += ',' + std::to_string(i) + ',' + std::to_string(j);
-      for (double x : {f.circulation[k], f.jacobian[k], f.h[k], f.hbar[k], f.q[k], f.dq[k]}) {
-        o += ',';
-        put(o, x);
-      }
-      o += '\n';
+      text::CsvLine line(o);
+      line << s.t << i << j;
+      for (double x : {f.circulation[k], f.jacobian[k], f.h[k], f.hbar[k], f.q[k], f.dq[k]}) line << x;
+      line.end();
     }
   return o;
 }

@@ -23,10 +23,6 @@ namespace {
 
 constexpr double rad_to_deg = 180.0 / 3.14159265358979323846;
 
-// %.17g, with NaN and infinities spelled the same on every platform.
-void put(std::string& out, double x) { out += text::exact(x); }
-void put(std::string& out, std::size_t n) { out += std::to_string(n); }
-
 double revolutions_of(const Physics& ph, double t) { return ph.f0 != 0 ? t / ph.revolution_period() : std::nan(""); }
 
 std::string csv_preamble(const RunRecord& rec, const Provenance& prov, const char* what) {
@@ -44,15 +40,11 @@ std::string render_diagnostics(const RunRecord& rec, const Provenance& prov) {
   s += '\n';
   const Physics& ph = rec.config.physics;
   for (const auto& d : rec.diagnostics) {
-    for (double x :
-         {d.t, revolutions_of(ph, d.t), d.mass, d.kinetic, d.potential, d.energy, d.energy_rel_error, d.px, d.py}) {
-      put(s, x);
-      s += ',';
-    }
-    put(s, d.angular);
-    s += ',';
-    put(s, d.energy_abs_max);
-    s += '\n';
+    text::CsvLine line(s);
+    for (double x : {d.t, revolutions_of(ph, d.t), d.mass, d.kinetic, d.potential, d.energy, d.energy_rel_error, d.px,
+                     d.py, d.angular, d.energy_abs_max})
+      line << x;
+    line.end();
   }
   return s;
 }
@@ -68,28 +60,10 @@ std::string render_circulation(const RunRecord& rec, const Provenance& prov) {
   s += '\n';
   const Physics& ph = rec.config.physics;
   for (const auto& c : rec.circulation) {
-    put(s, c.t);
-    s += ',';
-    put(s, revolutions_of(ph, c.t));
-    s += ',';
-    put(s, c.ring);
-    s += ',';
-    put(s, c.M);
-    s += ',';
-    put(s, c.circulation);
-    s += ',';
-    put(s, c.rel_error);
-    s += ',';
-    put(s, c.abs_sum);
-    for (const auto& v : c.other) {
-      s += ',';
-      put(s, v.circulation);
-      s += ',';
-      put(s, v.rel_error);
-      s += ',';
-      put(s, v.abs_sum);
-    }
-    s += '\n';
+    text::CsvLine line(s);
+    line << c.t << revolutions_of(ph, c.t) << c.ring << c.M << c.circulation << c.rel_error << c.abs_sum;
+    for (const auto& v : c.other) line << v.circulation << v.rel_error << v.abs_sum;
+    line.end();
   }
   return s;
 }
@@ -98,31 +72,25 @@ std::string render_loops(const RunRecord& rec, const Provenance& prov) {
   std::string s = csv_preamble(rec, prov,
                                "loops: length, signed area, largest turning angle [deg], "
                                "longest segment / resolution length");
-  s += "# resolution_length: ";
-  put(s, rec.resolution_length);
-  s += '\n';
+  s += "# resolution_length: " + text::exact(rec.resolution_length) + "\n";
   s += loops_header;
   s += '\n';
   const Physics& ph = rec.config.physics;
   for (const auto& l : rec.loops) {
-    put(s, l.t);
-    s += ',';
-    put(s, revolutions_of(ph, l.t));
-    s += ',';
-    put(s, l.ring);
-    s += ',';
-    put(s, l.M);
-    s += ',';
-    put(s, l.length);
-    s += ',';
-    put(s, l.area);
-    s += ',';
-    put(s, l.max_turning * rad_to_deg);
-    s += ',';
-    put(s, l.max_segment_dx);
-    s += '\n';
+    text::CsvLine line(s);
+    line << l.t << revolutions_of(ph, l.t) << l.ring << l.M << l.length << l.area << l.max_turning * rad_to_deg
+         << l.max_segment_dx;
+    line.end();
   }
   return s;
+}
+
+// A CSV file of samples: its preamble, the header line, the rows of every sample in turn.
+template <class Sample, class Rows>
+std::string with_rows(std::string preamble, const std::string& header, const std::vector<Sample>& samples, Rows rows) {
+  preamble += header + "\n";
+  for (const Sample& s : samples) preamble += rows(s);
+  return preamble;
 }
 
 // C_M(0) per (ring, M): the row at the earliest time.
@@ -232,26 +200,24 @@ RunOutputs render_run_outputs(const RunRecord& rec, const Provenance& prov) {
                             "diagnostic, not the conserved field (patch_pv.csv): its drift at the particles "
                             "(relative to the PV anomaly scale), generalised enstrophies (Q - Q(0)) / Q(0) "
                             "of interpolated particle values and of the grid; see solver/diagnostics/pv.hpp");
-    o.pv_csv += pv_csv_header() + "\n";
-    for (const auto& p : rec.pv) o.pv_csv += pv_csv_row(p);
+    o.pv_csv = with_rows(std::move(o.pv_csv), pv_csv_header(), rec.pv, pv_csv_row);
     o.pv_loops_csv = csv_preamble(rec, prov,
                                   "pv_loops: Stokes check per loop with the u-bar PV, relative mismatches against C_M; "
                                   "particles inside each loop; see solver/diagnostics/pv.hpp");
-    o.pv_loops_csv += pv_loops_csv_header() + "\n";
-    for (const auto& p : rec.pv) o.pv_loops_csv += pv_loops_csv_rows(p);
+    o.pv_loops_csv = with_rows(std::move(o.pv_loops_csv), pv_loops_csv_header(), rec.pv, pv_loops_csv_rows);
   }
   if (!rec.patch_pv.empty()) {
     o.patch_pv_csv = csv_preamble(rec, prov,
                                   "patch_pv: PV of the conserved field q = C_cell / (h_o da^2) per label "
                                   "cell of the tracer patch, its drift, enstrophies, |X_a| and the two depths "
                                   "h_o/|X_a| and hbar; see solver/diagnostics/patch_pv.hpp");
-    o.patch_pv_csv += patch_pv_csv_header() + "\n";
-    for (const auto& p : rec.patch_pv) o.patch_pv_csv += patch_pv_csv_rows(p);
+    o.patch_pv_csv = with_rows(std::move(o.patch_pv_csv), patch_pv_csv_header(), rec.patch_pv, patch_pv_csv_rows);
     o.patch_cells_csv = csv_preamble(rec, prov,
                                      "patch_cells: every label cell of the finest patch resolution: "
                                      "circulation, |X_a|, h = h_o/|X_a|, hbar, q, q - q(0)");
-    o.patch_cells_csv += patch_cells_csv_header() + "\n";
-    for (const auto& p : rec.patch_pv) o.patch_cells_csv += patch_cells_csv_rows(p, rec.config.patch.cells);
+    o.patch_cells_csv =
+        with_rows(std::move(o.patch_cells_csv), patch_cells_csv_header(), rec.patch_pv,
+                  [&](const PatchPvSample& p) { return patch_cells_csv_rows(p, rec.config.patch.cells); });
   }
   // NaN and infinities become null (JSON has no such numbers); error_handler replace guards
   // against invalid UTF-8 in strings such as the command line.

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -132,6 +133,31 @@ class Table {
   std::vector<Column> columns_;
   std::vector<std::vector<Cell>> rows_;
   std::vector<Cell> footer_;  // none or one
+};
+
+// One line of a run output's CSV (diagnostics.csv, circulation.csv, pv.csv, ...), appended to a
+// string: fields joined by ',', every double exact (%.17g; nan, inf, -inf spelled out, never
+// empty: a run output's row has a number in every column), integers as integers, end() the
+// '\n'.
+class CsvLine {
+ public:
+  explicit CsvLine(std::string& out) : out_(out) {}
+  CsvLine& operator<<(double x) { return field(exact(x)); }
+  template <class I, std::enable_if_t<std::is_integral_v<I> && !std::is_same_v<I, bool>, int> = 0>
+  CsvLine& operator<<(I n) {
+    return field(std::to_string(n));
+  }
+  void end() { out_ += '\n'; }
+
+ private:
+  CsvLine& field(const std::string& s) {
+    if (!first_) out_ += ',';
+    out_ += s;
+    first_ = false;
+    return *this;
+  }
+  std::string& out_;
+  bool first_ = true;
 };
 
 // The ordered key/value pairs of a provenance as comment lines: prefix + "key: value" + '\n'

@@ -110,3 +110,12 @@ TEST(Text, TheFloatAndTheCommentLinesWrapTheTable) {
   EXPECT_EQ(comment_lines("# ", {{"commit", "abc"}, {"command", "kelvin\nstudy"}}),
             "# commit: abc\n# command: kelvin study\n");
 }
+
+TEST(Text, ACsvLineJoinsExactNumbersAndIntegers) {
+  std::string s = "t,ring,e\n";
+  CsvLine line(s);
+  line << 0.1 << std::size_t{3} << NAN << -INFINITY << 7L;
+  line.end();
+  EXPECT_EQ(s, "t,ring,e\n0.10000000000000001,3,nan,-inf,7\n");
+  EXPECT_EQ(std::stod(s.substr(9, 19)), 0.1);
+}
