@@ -21,6 +21,12 @@ set(KELVIN_FUZZ_COMPILE -fsanitize=fuzzer-no-link,${KELVIN_FUZZ_SANITIZE} -fno-s
 add_library(kelvin_fuzz_parsers STATIC
   ${PROJECT_SOURCE_DIR}/io/atomic_file.cpp
   ${PROJECT_SOURCE_DIR}/io/config_io.cpp
+  ${PROJECT_SOURCE_DIR}/io/config_schema.cpp
+  ${PROJECT_SOURCE_DIR}/io/config_text.cpp
+  ${PROJECT_SOURCE_DIR}/io/config_reader.cpp
+  ${PROJECT_SOURCE_DIR}/io/config_overrides.cpp
+  ${PROJECT_SOURCE_DIR}/io/config_resolve.cpp
+  ${PROJECT_SOURCE_DIR}/io/config_validate.cpp
   ${PROJECT_SOURCE_DIR}/solver/time/integrators.cpp
   ${PROJECT_SOURCE_DIR}/solver/diagnostics/stability.cpp
   ${PROJECT_SOURCE_DIR}/studies/study_spec.cpp

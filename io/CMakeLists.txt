@@ -1,8 +1,14 @@
-# The I/O library: the case-file schema and parser (config_io), JSON and CSV run outputs
+# The I/O library: the case-file schema and parser (config_io.hpp; config_*.cpp), JSON and CSV run outputs
 # (run_output), the checkpoint, NetCDF snapshots, atomic files, provenance and hashing. It sits
 # on the numerics library and below the reference, the studies and the command (app/).
 add_library(kelvin_io
   config_io.cpp
+  config_schema.cpp
+  config_text.cpp
+  config_reader.cpp
+  config_overrides.cpp
+  config_resolve.cpp
+  config_validate.cpp
   run_output.cpp
   checkpoint.cpp
   provenance.cpp

@@ -2,9 +2,15 @@
 // Case files: reading a TOML case file into a RunConfig, with full validation, and the
 // documentation of every key (`kelvin keys`).
 //
-// The keys form one table (config_io.cpp, `schema()`): dotted name, type, default, unit,
+// The keys form one table (config_schema.cpp, `schema()`): dotted name, type, default, unit,
 // allowed range or choices, one-line description. Parsing, validation messages, the Markdown
 // key reference and the canonical JSON of a resolved configuration are all driven by it.
+// The implementation, one job a file: config_schema.cpp (the key table, its look-ups, `kelvin
+// keys`), config_text.cpp (the text helpers of the messages), config_reader.cpp (TOML text ->
+// RunConfig: the value reader, the walk of the document, load/parse), config_overrides.cpp
+// (--set), config_resolve.cpp (context defaults and cross-field rules), config_validate.cpp
+// (validate_config on a typed configuration), config_io.cpp (canonical JSON, hash, names);
+// what they share is io/config_internal.hpp.
 //
 // Numbers may be TOML numbers or short strings with pi: an optional leading minus, then
 // numbers and `pi` joined by `*` and `/` ("2*pi", "-pi", "4*pi*pi", "pi/2", "0.5*pi").
