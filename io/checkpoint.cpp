@@ -318,6 +318,7 @@ template <class A> void state_fields(A& a, RunState& s) {
   a(r.snapshots);
   a(r.noise);
   a(r.patch_pv);
+  a(r.sph_noise);
 }
 
 // "/time/dt" -> "time.dt", "/rings/0/M" -> "rings[0].M"

@@ -28,8 +28,8 @@
 namespace kelvin {
 
 inline constexpr std::uint32_t checkpoint_format_version =
-    6;  // 2: particle order (id); 3: energy_abs_max, abs_sum; 4: noise rows; 5: loop quadratures; 6: patch rows, no
-        // fixed-PV enstrophies
+    7;  // 2: particle order (id); 3: energy_abs_max, abs_sum; 4: noise rows; 5: loop quadratures; 6: patch rows, no
+        // fixed-PV enstrophies; 7: SPH noise rows
 inline constexpr const char* checkpoint_file_name = "checkpoint.bin";
 
 // A checkpoint that cannot be used: missing, unreadable, truncated, corrupt, another format

@@ -442,6 +442,27 @@ const std::vector<Key>& schema() {
        "Monaghan's artificial viscosity, quadratic term beta (see sph.viscosity_alpha). Typical: 2 alpha.",
        [](RunConfig& c, const Value& v) { c.sph.viscosity_beta = v.real; },
        [](const RunConfig& c) -> nlohmann::json { return c.sph.viscosity_beta; }},
+      {"sph", "xsph_eps", Type::real, "0", "-", in(0, 1), {},
+       "XSPH (paper section 3, footnote 1; Monaghan 1989): particles drift with (1 - eps) u_k + eps u-bar(X_k), "
+       "u-bar the mass-weighted velocity of eq. 3.4 with the SPH kernel; eps = 1 is the paper's advection with "
+       "u-bar, 0 plain SPH. The drift is taken by the midpoint rule inside R (solver/time/integrators.cpp). Not "
+       "Hamiltonian for eps > 0. SPH only; not with the rk4 integrator.",
+       [](RunConfig& c, const Value& v) { c.sph.xsph_eps = v.real; },
+       [](const RunConfig& c) -> nlohmann::json { return c.sph.xsph_eps; }},
+      {"sph", "xsph_loop", Type::choice, "\"momentum\"", "-", any(), {"momentum", "drift", "interpolated"},
+       "Under XSPH, the loop's tracers: momentum (they move like particles; C_M of their own velocity u), drift "
+       "(they move like particles; C_M of the drift velocity (1 - eps) u + eps u-bar) or interpolated (they "
+       "follow eq. 4.1, X' = u, the field whose circulation the paper's section 4 conserves; C_M of u).",
+       [](RunConfig& c, const Value& v) {
+         c.sph.xsph_loop = v.str == "drift"          ? XsphLoop::drift
+                           : v.str == "interpolated" ? XsphLoop::interpolated
+                                                     : XsphLoop::momentum;
+       },
+       [](const RunConfig& c) -> nlohmann::json {
+         return c.sph.xsph_loop == XsphLoop::drift          ? "drift"
+                : c.sph.xsph_loop == XsphLoop::interpolated ? "interpolated"
+                                                            : "momentum";
+       }},
 
       {"initial", "kind", Type::choice, "\"two_vortex\"", "-", any(),
        {"two_vortex", "gaussian_vortex", "wave", "taylor_green", "rest"},
@@ -1103,6 +1124,13 @@ void resolve(Walk& w, const Reader& rd) {
   if (c.sph.viscous() && c.method != MethodKind::sph)
     fail_at(c.sph.viscosity_alpha != 0 ? "sph.viscosity_alpha" : "sph.viscosity_beta",
             "artificial viscosity (sph.viscosity_alpha, sph.viscosity_beta) requires method.name = \"sph\"");
+  if (c.sph.xsph_eps != 0.0 && c.method != MethodKind::sph)
+    fail_at("sph.xsph_eps", "sph.xsph_eps = " + fmt_num(c.sph.xsph_eps) +
+                                " (XSPH) requires method.name = \"sph\"; got \"" + method + "\" (use 0)");
+  if (c.sph.xsph_eps != 0.0 && c.integrator == "rk4")
+    fail_at("sph.xsph_eps", "sph.xsph_eps = " + fmt_num(c.sph.xsph_eps) +
+                                " (XSPH) moves the positions inside the drift sub-flow, which time.integrator = \"rk4\" "
+                                "does not have: use \"strang\", \"yoshida\" or \"verlet\"");
   if (c.controls.tracers_follow_mean_velocity && c.method != MethodKind::hpm)
     fail_at("controls.tracers_follow_mean_velocity",
             "controls.tracers_follow_mean_velocity = true requires method.name = \"hpm\" (u-bar is spread on the "

@@ -175,14 +175,13 @@ nlohmann::json summary_json(const RunRecord& rec, const Provenance& prov) {
   };
   const StabilityBound sb = stability_bound(rec.config);
   j["stability"] = {{"omega_max", sb.omega_max}, {"dt_max", sb.dt_max}, {"detail", sb.detail}};
-  if (rec.noise.empty()) {
-    j["particle_noise"] = rec.config.method == MethodKind::hpm
-                              ? "not computed: free space (the B-spline grid of u-bar is periodic)"
-                              : "not computed for SPH: the model evaluates the depth sum (3.2) at points but "
-                                "not the momentum sum of (3.4)";
+  // HPM: u-bar on its grid; SPH: u-bar with its kernel (solver/diagnostics/diagnostics.hpp).
+  const std::vector<NoiseRow>& noise_rows = rec.config.method == MethodKind::hpm ? rec.noise : rec.sph_noise;
+  if (noise_rows.empty()) {
+    j["particle_noise"] = "not computed: free space (the B-spline grid of u-bar is periodic)";
   } else {
     auto noise = nlohmann::json::array();
-    for (const auto& n : rec.noise)
+    for (const auto& n : noise_rows)
       noise.push_back({{"t", n.t},
                        {"revolutions", revolutions_of(ph, n.t)},
                        {"noise_energy", n.noise_energy},

@@ -11,6 +11,7 @@ add_library(kelvin_numerics
   hpm/hpm_model.cpp
   sph/cell_list.cpp
   sph/sph_model.cpp
+  sph/xsph.cpp
   time/integrators.cpp
   loops/loops.cpp
   loops/patch.cpp

@@ -25,6 +25,13 @@ enum class RingShape { circle, polyline };
 //              M), model for HPM (its hbar is smooth; the reference results are kept)
 // The analytic cases (wave, Taylor-Green, rest) set the analytic field either way.
 enum class TracerVelocity { automatic, model, smooth };
+// Under XSPH (SphOptions::xsph_eps > 0, docs/method.md section 2.1), what the loop's tracers are:
+//   momentum:     they move like particles, X' = (1 - eps) u + eps u-bar(X), u' = -c0 grad hbar - f0 J u,
+//                 and C_M is the circulation of their own u (the momentum field)
+//   drift:        they move the same way; C_M is the circulation of the drift velocity w = X'
+//   interpolated: they follow eq. 4.1 unchanged (X' = u), the interpolated field of the paper's
+//                 section 4, which no longer passes through the particles; C_M of u
+enum class XsphLoop { momentum, drift, interpolated };
 
 struct HpmOptions {
   int grid = 32;          // n x n grid nodes, dx = L / n
@@ -40,6 +47,10 @@ struct SphOptions {
   double viscosity_alpha = 0.0;
   double viscosity_beta = 0.0;
   bool viscous() const { return viscosity_alpha != 0.0 || viscosity_beta != 0.0; }
+  // XSPH (solver/sph/xsph.hpp, docs/method.md section 2.1): particles drift with
+  // (1 - eps) u_k + eps u-bar(X_k); 0: plain SPH (the step is bitwise that without the option).
+  double xsph_eps = 0.0;
+  XsphLoop xsph_loop = XsphLoop::momentum;
 };
 
 struct InitialOptions {

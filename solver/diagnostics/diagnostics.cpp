@@ -49,16 +49,29 @@ std::array<double, 2> momentum_unrotated(double px, double py, double f0, double
   return {c * px - s * py, s * px + c * py};
 }
 
-double particle_noise_energy(const Particles& p, MeanVelocity& ubar) {
-  ubar.update(p);
-  std::vector<double> ub(p.size()), vb(p.size());
-  ubar.evaluate(p.x, p.y, ub, vb);
+namespace {
+// sum_k m_k |u_k - ubar_k|^2 / 2
+double noise_about(const Particles& p, const std::vector<double>& ub, const std::vector<double>& vb) {
   double e = 0;
   for (std::size_t k = 0; k < p.size(); ++k) {
     const double du = p.u[k] - ub[k], dv = p.v[k] - vb[k];
     e += 0.5 * p.m[k] * (du * du + dv * dv);
   }
   return e;
+}
+}  // namespace
+
+double particle_noise_energy(const Particles& p, MeanVelocity& ubar) {
+  ubar.update(p);
+  std::vector<double> ub(p.size()), vb(p.size());
+  ubar.evaluate(p.x, p.y, ub, vb);
+  return noise_about(p, ub, vb);
+}
+
+double sph_particle_noise_energy(const Particles& p, const SphModel& model) {
+  std::vector<double> ub(p.size()), vb(p.size());
+  model.mean_velocity(p.u, p.v, p.x, p.y, ub, vb);
+  return noise_about(p, ub, vb);
 }
 
 }  // namespace kelvin

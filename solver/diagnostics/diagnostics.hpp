@@ -7,6 +7,7 @@
 #include "solver/core/particles.hpp"
 #include "solver/core/physics.hpp"
 #include "solver/diagnostics/pv.hpp"
+#include "solver/sph/sph_model.hpp"
 
 namespace kelvin {
 
@@ -58,5 +59,13 @@ std::array<double, 2> momentum_unrotated(double px, double py, double f0, double
 // energy. Cost O(N): one spread of three moments and one interpolation of three fields.
 // Updates `ubar` from `massive`.
 double particle_noise_energy(const Particles& massive, MeanVelocity& ubar);
+
+// The same for SPH with its own u-bar (docs/method.md section 5): E_noise = sum_k m_k |u_k -
+// u-bar(X_k)|^2 / 2 with u-bar(x) = sum_l m_l psi(x - X_l) u_l / hbar(x) of eq. 3.4 and the model's
+// kernel psi (SphModel::mean_velocity), the self term l = k included. `model` must be current for
+// `massive`. Zero for a uniform velocity (the weights are a partition of unity); for a smooth
+// field it is the kernel's smoothing error, O(hs^2) in the velocity; disorder at the particle
+// scale raises it towards a fraction of the kinetic energy.
+double sph_particle_noise_energy(const Particles& massive, const SphModel& model);
 
 }  // namespace kelvin

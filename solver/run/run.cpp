@@ -15,6 +15,7 @@
 #include "solver/loops/loops.hpp"
 #include "solver/loops/patch.hpp"
 #include "solver/sph/sph_model.hpp"
+#include "solver/sph/xsph.hpp"
 
 namespace kelvin {
 
@@ -34,7 +35,9 @@ struct CheckpointFailure : std::runtime_error {
 // (c0 null) C_M(0) per quadrature, c0[r][j kQuadratureCount + q], and whether relative errors
 // against it are defined (pv.hpp circulation_defined, judged on the central sum) go to c0_out and
 // defined_out; later e_M = (C_M - C_M(0)) / C_M(0), NaN for a loop whose C_M(0) is not defined.
-void sample_loops(const RunConfig& cfg, const Tracers& tr, double t, double res_len,
+// `ctr` carries the velocities the circulation integrates (tr itself, or under XSPH with
+// sph.xsph_loop = "drift" the tracers' drift velocities); the geometry is tr's.
+void sample_loops(const RunConfig& cfg, const Tracers& tr, const Tracers& ctr, double t, double res_len,
                   const std::vector<std::vector<double>>* c0, const std::vector<std::vector<bool>>& defined,
                   RunRecord& rec, std::vector<std::vector<double>>* c0_out,
                   std::vector<std::vector<bool>>* defined_out) {
@@ -52,7 +55,7 @@ void sample_loops(const RunConfig& cfg, const Tracers& tr, double t, double res_
       bool ok = true;
       for (Quadrature q : kQuadratures) {
         const auto k = static_cast<std::size_t>(q);
-        const CirculationSum cs = circulation_sum(tr, ring, M, cfg.physics, q, rot);
+        const CirculationSum cs = circulation_sum(ctr, ring, M, cfg.physics, q, rot);
         if (q == Quadrature::central) {
           ok = defined_out ? circulation_defined(cs.value, cs.abs_sum) : bool(defined[r][j]);
           if (defined_out) (*defined_out)[r].push_back(ok);
@@ -174,6 +177,23 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
   set_initial_velocities(cfg, *model, p, tr.p);
   System sys(ph, *model, p, tr, cfg.controls);
   sys.sort_every = cfg.method == MethodKind::hpm ? cfg.hpm.sort_every : 0;
+  // XSPH (solver/sph/xsph.hpp): the drift velocity of R and D; none when eps = 0 (plain SPH).
+  std::optional<XsphDrift> xsph;
+  if (cfg.method == MethodKind::sph && cfg.sph.xsph_eps != 0.0) {
+    xsph.emplace(ph, cfg.sph, ph.L / cfg.n_side, cfg.sph.xsph_eps);
+    sys.drift_velocity = &*xsph;
+    sys.drift_tracers = cfg.sph.xsph_loop != XsphLoop::interpolated;
+  }
+  // The tracers whose velocities the loop circulation integrates: under XSPH with xsph_loop =
+  // "drift" a copy carrying w = (1 - eps) u + eps u-bar(X) of the current state, else tr itself.
+  Tracers drift_tracers;
+  auto loop_tracers = [&]() -> const Tracers& {
+    if (!xsph || cfg.sph.xsph_loop != XsphLoop::drift) return tr;
+    drift_tracers = tr;
+    xsph->update(p);
+    xsph->evaluate(tr.p.x, tr.p.y, tr.p.u, tr.p.v, drift_tracers.p.u, drift_tracers.p.v);
+    return drift_tracers;
+  };
   sys.ensure_field();
   rec.resolution_length = model->resolution_length();
   rec.n_particles = p.size();
@@ -233,13 +253,19 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
   // Particle-noise energy at output times, on the method's own grid (HPM only, see run.hpp).
   std::optional<MeanVelocity> ubar;
   if (cfg.method == MethodKind::hpm && ph.periodic) ubar.emplace(ph, cfg.hpm.grid);
+  // SPH: the same with its own kernel u-bar, kept apart in sph_noise (run.hpp).
+  const auto* sph_model = cfg.method == MethodKind::sph ? dynamic_cast<const SphModel*>(model.get()) : nullptr;
   auto noise_row = [&](double t) {
     if (ubar) rec.noise.push_back({t, particle_noise_energy(p, *ubar), rec.diagnostics.back().kinetic});
+    if (sph_model) {
+      sys.ensure_field();
+      rec.sph_noise.push_back({t, sph_particle_noise_energy(p, *sph_model), rec.diagnostics.back().kinetic});
+    }
   };
   noise_row(0.0);
   std::vector<std::vector<double>>& C0 = st.circulation0;
   std::vector<std::vector<bool>> C0_defined;  // from the t = 0 state, also on restart
-  sample_loops(cfg, tr, 0.0, rec.resolution_length, nullptr, C0_defined, rec, &C0, &C0_defined);
+  sample_loops(cfg, tr, loop_tracers(), 0.0, rec.resolution_length, nullptr, C0_defined, rec, &C0, &C0_defined);
   // Snapshots reuse the PV machinery on their own (finer) plotting grid.
   std::optional<PvDiagnostics> snap;
   if (!cfg.snapshot_times.empty()) {
@@ -359,7 +385,7 @@ RunRecord run_case(const RunConfig& cfg, const RunOptions& opts) {
         track_energy();
       if (is_out) {
         noise_row(t);  // after diag_row(t): its kinetic energy is that of time t
-        sample_loops(cfg, tr, t, rec.resolution_length, &C0, C0_defined, rec, nullptr, nullptr);
+        sample_loops(cfg, tr, loop_tracers(), t, rec.resolution_length, &C0, C0_defined, rec, nullptr, nullptr);
         if (pv) rec.pv.push_back(pv->sample(t, p, tr));
         if (patch_pv) rec.patch_pv.push_back(patch_pv->sample(t, tr, *model));  // the field is current (diag_row)
         if (snap) take_snapshot(t);

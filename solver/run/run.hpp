@@ -82,6 +82,10 @@ struct RunRecord {
   // eq. 3.2 at points but not the momentum sum of eq. 3.4 (that needs the SPH neighbour search
   // inside the model); see noise_not_computed.
   std::vector<NoiseRow> noise;
+  // SPH only, t = 0 and every output time: the particle-noise energy with SPH's own kernel u-bar
+  // (diagnostics.hpp sph_particle_noise_energy). Kept apart from `noise`, whose growth the
+  // studies' disorder indicator judges on a threshold calibrated on HPM runs.
+  std::vector<NoiseRow> sph_noise;
   double available_energy = 0;      // H(0) - c0 (sum m)^2 / (2 L^2)
   double max_energy_rel_error = 0;  // max over every step of |H(t) - H(0)| / available
   double resolution_length = 0;

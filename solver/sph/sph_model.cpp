@@ -200,6 +200,53 @@ void SphModel::viscous_acceleration(double alpha, double beta, std::span<const d
   });
 }
 
+void SphModel::mean_velocity(std::span<const double> mu, std::span<const double> mv, std::span<const double> x,
+                             std::span<const double> y, std::span<double> ubar, std::span<double> vbar) const {
+  const std::size_t n = x.size(), nm = m_.size();
+  if (mu.size() != nm || mv.size() != nm)
+    throw std::invalid_argument("SphModel::mean_velocity: massive velocities must match the indexed particles");
+  if (y.size() != n || ubar.size() != n || vbar.size() != n)
+    throw std::invalid_argument("SphModel::mean_velocity: x, y, ubar and vbar must have equal size");
+  num_x_.resize(n);
+  num_y_.resize(n);
+  scratch_.resize(n);
+  if (cells_.uses_brute_force()) {
+    sph::visit_kernel(options_.kernel, [&](auto kernel) {
+      using K = decltype(kernel);
+      const typename K::template Coeffs<double> cs(hs_);
+      for (std::size_t i = 0; i < n; ++i) {
+        double h = 0.0, hu = 0.0, hv = 0.0;
+        cells_.for_each_neighbour_brute_force(x[i], y[i], [&](std::size_t j, double, double, double r2) {
+          const double w = m_[j] * K::value_r2(r2, cs);
+          h += w;
+          hu += w * mu[j];
+          hv += w * mv[j];
+        });
+        scratch_[i] = std::isfinite(x[i]) && std::isfinite(y[i]) ? h : nan_value;
+        num_x_[i] = hu;
+        num_y_[i] = hv;
+      }
+    });
+  } else {
+    const std::uint32_t* index = cells_.slot_index().data();
+    mom_x_.assign(nm + CellList::padding, 0.0);
+    mom_y_.assign(nm + CellList::padding, 0.0);
+    for (std::size_t s = 0; s < nm; ++s) {
+      mom_x_[s] = m_[index[s]] * mu[index[s]];
+      mom_y_[s] = m_[index[s]] * mv[index[s]];
+    }
+    const auto& k = *simd::kernels().sph;
+    k.gather(options_.kernel, false, cells_, ms_.data(), hs_, x.data(), y.data(), n, scratch_.data(), nullptr);
+    k.gather(options_.kernel, false, cells_, mom_x_.data(), hs_, x.data(), y.data(), n, num_x_.data(), nullptr);
+    k.gather(options_.kernel, false, cells_, mom_y_.data(), hs_, x.data(), y.data(), n, num_y_.data(), nullptr);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = scratch_[i];
+    ubar[i] = h > 0.0 ? num_x_[i] / h : nan_value;
+    vbar[i] = h > 0.0 ? num_y_[i] / h : nan_value;
+  }
+}
+
 double SphModel::potential_energy(const Particles& massive) const {
   const std::size_t n = massive.x.size();
   if (massive.y.size() != n || massive.m.size() != n) {

@@ -85,6 +85,17 @@ class SphModel final : public Model {
                             std::span<const double> u, std::span<const double> v, std::span<const double> h,
                             std::span<double> ax, std::span<double> ay) const;
 
+  // The mass-weighted velocity u-bar of paper eq. 3.4 at n points (docs/method.md section 2.1):
+  //   u-bar(x) = sum_l m_l psi(x - X_l) u_l / hbar(x),
+  // (mu, mv) the velocities of the indexed massive particles in the order of the last update().
+  // The weights m_l psi(x - X_l) / hbar(x) are the partition of unity rho_l of eq. 3.3, so a
+  // uniform velocity is reproduced to round-off. The numerator is the depth sum with the masses
+  // m_l replaced by m_l u_l (the same gather, sph_kernels.hpp); the self term (x = X_l) included.
+  // NaN where hbar(x) is not > 0 or a coordinate is not finite. Throws std::invalid_argument if the
+  // spans differ in size. Uses internal buffers: not to be called concurrently on one model.
+  void mean_velocity(std::span<const double> mu, std::span<const double> mv, std::span<const double> x,
+                     std::span<const double> y, std::span<double> ubar, std::span<double> vbar) const;
+
   double smoothing_length() const { return hs_; }
   double support_radius() const { return support_; }  // [length]
   SphKernelKind kernel() const { return options_.kernel; }
@@ -113,6 +124,7 @@ class SphModel final : public Model {
   // once (its loops use OpenMP themselves).
   mutable std::vector<double> acc_x_, acc_y_;
   mutable std::vector<double> scratch_;
+  mutable std::vector<double> mom_x_, mom_y_, num_x_, num_y_;  // mean_velocity(): m u in slot order, the sums
 };
 
 }  // namespace kelvin

@@ -231,11 +231,85 @@ void kick_coriolis(System& s, double tau, CoriolisKick how) {
                                             : Coriolis::midpoint);
 }
 
+namespace {
+
+// R(tau) (or D(tau) with f0 = 0) when the positions move with a drift velocity w = W(X, u) of the
+// model (System::drift_velocity; XSPH: docs/method.md section 2.1) instead of u:
+//   dX/dt = W(X, u),  du/dt = -f0 J u.
+// u still turns exactly, u(t) = Q(t) u(0). W is linear in the velocities with weights that depend
+// on the positions, so with the positions frozen in the weights W(t) = Q(t) W(0) and the position
+// moves by (I - Q(tau)) J^-1 W(0) / f0, the displacement of the inertial circle with W(0) in place
+// of u. The weights are not frozen: the explicit midpoint rule takes them at the half-way state,
+//   X_h = X_0 + (I - Q(tau/2)) J^-1 W(X_0, u_0) / f0,   u_h = Q(tau/2) u_0,
+//   X_1 = X_0 + (I - Q(tau)) J^-1 Q(tau/2)^-1 W(X_h, u_h) / f0,   u_1 = Q(tau) u_0,
+// second order in tau (W(X_h, u_h) turned back to t = 0 estimates the mid-step drift); with f0 = 0
+// it is X_1 = X_0 + tau W(X_0 + (tau/2) W(X_0, u_0), u_0). Two evaluations of W and two rebuilds of
+// its field per call. Tracers move the same way when drift_tracers (W at their own velocity, in
+// the massive particles' field at the same stage), else with the inertial circle of their own u.
+void drift_with_velocity(System& s, double tau, double f0) {
+  DriftVelocity& dv = *s.drift_velocity;
+  Particles& p = *s.massive;
+  Particles& t = s.tracers->p;
+  const bool move_t = s.drift_tracers && t.size() > 0;
+  const RotateCoeffs half = rotate_coeffs(0.5 * tau, f0, nullptr, nullptr);
+  const RotateCoeffs full = rotate_coeffs(tau, f0, nullptr, nullptr);
+  s.drift_wx.resize(p.size());
+  s.drift_wy.resize(p.size());
+  s.drift_twx.resize(t.size());
+  s.drift_twy.resize(t.size());
+  // Stage 1: W at the start, then the half-way state (positions moved, velocities turned).
+  dv.update(p);
+  dv.evaluate(p.x, p.y, p.u, p.v, s.drift_wx, s.drift_wy);
+  if (move_t) dv.evaluate(t.x, t.y, t.u, t.v, s.drift_twx, s.drift_twy);
+  auto to_half = [&](const Particles& q, Particles& h, const std::vector<double>& wx, const std::vector<double>& wy) {
+    h = q;
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      h.x[k] = q.x[k] + (half.S * wx[k] + half.C * wy[k]);
+      h.y[k] = q.y[k] + (-half.C * wx[k] + half.S * wy[k]);
+      h.u[k] = half.c * q.u[k] + half.s * q.v[k];
+      h.v[k] = -half.s * q.u[k] + half.c * q.v[k];
+    }
+  };
+  to_half(p, s.drift_half_p, s.drift_wx, s.drift_wy);
+  if (move_t) to_half(t, s.drift_half_t, s.drift_twx, s.drift_twy);
+  // Stage 2: W at the half-way state, turned back by Q(tau/2)^-1, moves the start positions.
+  dv.update(s.drift_half_p);
+  const Particles& hp = s.drift_half_p;
+  dv.evaluate(hp.x, hp.y, hp.u, hp.v, s.drift_wx, s.drift_wy);
+  if (move_t) {
+    const Particles& ht = s.drift_half_t;
+    dv.evaluate(ht.x, ht.y, ht.u, ht.v, s.drift_twx, s.drift_twy);
+  }
+  auto to_end = [&](Particles& q, const std::vector<double>& wx, const std::vector<double>& wy) {
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      const double w0x = half.c * wx[k] - half.s * wy[k];  // Q(tau/2)^-1 w
+      const double w0y = half.s * wx[k] + half.c * wy[k];
+      q.x[k] += full.S * w0x + full.C * w0y;
+      q.y[k] += -full.C * w0x + full.S * w0y;
+      const double u = q.u[k], v = q.v[k];
+      q.u[k] = full.c * u + full.s * v;
+      q.v[k] = -full.s * u + full.c * v;
+    }
+  };
+  to_end(p, s.drift_wx, s.drift_wy);
+  if (move_t)
+    to_end(t, s.drift_twx, s.drift_twy);
+  else
+    rotate_set(t, tau, f0, nullptr);
+  after_move(s);
+}
+
+}  // namespace
+
 // Under the tracers_follow_mean_velocity control the tracers drift with the velocity their last
 // kick set, X_t <- X_t + tau u_t, and keep it (u-bar is the fluid's velocity field, not an
 // inertial particle's: it does not rotate).
 void drift_rotate(System& s, double tau) {
   const double f0 = s.controls.explicit_coriolis ? 0.0 : s.phys.f0;
+  if (s.drift_velocity) {
+    drift_with_velocity(s, tau, f0);
+    return;
+  }
   const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
   rotate_set(*s.massive, tau, f0, wrap);
   if (s.mean_velocity) {
@@ -248,17 +322,21 @@ void drift_rotate(System& s, double tau) {
 }
 
 void drift(System& s, double tau) {
+  if (s.drift_velocity) {  // D(tau): the same midpoint drift without rotation (Q = I)
+    drift_with_velocity(s, tau, 0.0);
+    return;
+  }
   drift_set(*s.massive, tau);
   drift_set(s.tracers->p, tau);
   after_move(s);
 }
 
-bool strang_fusable(System& s) { return !s.controls.any() && s.model->fused() != nullptr; }
+bool strang_fusable(System& s) { return !s.controls.any() && !s.drift_velocity && s.model->fused() != nullptr; }
 
 void strang_fused(System& s, double dt) {
   FusedSweeps* fs = s.model->fused();
-  if (!fs || s.controls.any())
-    throw std::logic_error("strang_fused: needs a model with fused sweeps and no control on");
+  if (!fs || s.controls.any() || s.drift_velocity)
+    throw std::logic_error("strang_fused: needs a model with fused sweeps, no control on and no drift velocity");
   s.evaluate_gradients();
   const double a = 0.5 * dt * s.phys.c0, f0 = s.phys.f0;
   const Physics* wrap = s.phys.periodic ? &s.phys : nullptr;
@@ -377,6 +455,7 @@ void accumulate(Particles& acc, double h, const Particles& k) {
 }
 
 void step_rk4(System& s, double dt) {
+  if (s.drift_velocity) throw std::logic_error("rk4: no drift velocity (XSPH) in its right-hand side");
   Particles& P = *s.massive;
   Particles& T = s.tracers->p;
   if (s.stage_p.size() != P.size()) {

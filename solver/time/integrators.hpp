@@ -29,6 +29,19 @@ namespace kelvin {
 
 class MeanVelocity;  // pv.hpp
 
+// The velocity the positions move with in R and D, when it is not the particles' own u: the
+// model's choice (XSPH, solver/sph/xsph.hpp: (1 - eps) u_k + eps u-bar(X_k), docs/method.md
+// section 2.1). The velocities u still obey du/dt = -c0 grad hbar - f0 J u. Two phases, like
+// MeanVelocity: update() takes the massive particles' positions and velocities, evaluate() gives
+// the drift velocity w at points with their own velocities (u, v).
+class DriftVelocity {
+ public:
+  virtual ~DriftVelocity() = default;
+  virtual void update(const Particles& massive) = 0;
+  virtual void evaluate(std::span<const double> x, std::span<const double> y, std::span<const double> u,
+                        std::span<const double> v, std::span<double> wx, std::span<double> wy) = 0;
+};
+
 // Everything a step acts on. The field of `model` is kept in step with the massive particles'
 // positions: a drift marks it stale and the next kick rebuilds it, so the Strang step spreads
 // once per step (the field after R is reused by the next step's first half kick).
@@ -68,8 +81,17 @@ struct System {
   // without the control.
   std::shared_ptr<MeanVelocity> mean_velocity;
 
+  // Null: positions drift with their own velocity u (every scheme of docs/method.md section 3).
+  // Set: R and D move the massive particles, and the tracers when drift_tracers, with this
+  // velocity instead, by the midpoint rule of drift_rotate (integrators.cpp); not used by RK4
+  // or the fused Strang step.
+  DriftVelocity* drift_velocity = nullptr;
+  bool drift_tracers = true;
+
   // scratch, sized once
   std::vector<double> gx, gy, tgx, tgy;
+  Particles drift_half_p, drift_half_t;  // the midpoint state of a drift with drift_velocity
+  std::vector<double> drift_wx, drift_wy, drift_twx, drift_twy;
   std::vector<std::uint32_t> order;
   std::vector<double> permute_scratch;
   std::vector<std::uint64_t> id_scratch;
