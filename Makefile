@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
 # The studies of reports/: `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
-STUDIES := circulation energy schemes controls pv pv-ppc patch-pv resolution n-fixed-alpha n-joint n-fixed-ratio stability-map quadrature merger sph-circulation integrators-circulation alpha nonrotating av-loops
+STUDIES := circulation energy schemes controls pv pv-ppc patch-pv resolution n-fixed-alpha n-joint n-fixed-ratio stability-map quadrature merger sph-circulation integrators-circulation alpha nonrotating av-loops xsph disorder
 
 all: build
 
@@ -100,6 +100,14 @@ study-av-loops: build
 	$(BUILD)/kelvin run studies/av-loops.toml --out reports/av-loops/run
 	$(BUILD)/kelvin run studies/av-loops.toml --set sph.viscosity_alpha=0 --set sph.viscosity_beta=0 --out reports/av-loops/inviscid
 	bash studies/figures/av-loops.sh reports/av-loops
+
+# Disorder over time (studies/disorder.toml, a case file): SPH with four kernels and HPM to t = 4, then
+# reports/disorder/summary.md and disorder.png (studies/figures/disorder.sh).
+DISORDER_KERNELS := wendland_c2 cubic_spline gaussian gaussian_c2
+study-disorder: build
+	for k in $(DISORDER_KERNELS); do $(BUILD)/kelvin run studies/disorder.toml --set sph.kernel=$$k --out reports/disorder/$$k -q || exit 1; done
+	$(BUILD)/kelvin run studies/disorder.toml --set method.name=hpm --set time.dt=0.01 --out reports/disorder/hpm -q
+	bash studies/figures/disorder.sh reports/disorder
 
 study: $(addprefix study-,$(STUDIES))
 	$(BUILD)/kelvin report --reports reports

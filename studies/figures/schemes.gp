@@ -5,6 +5,7 @@
 #                                 without a series at T uses its earliest output time, named in
 #                                 the legend), fitted lines where a fit is asymptotic
 # Called by other studies' scripts (sph-circulation.gp) with T, fig, what and where set first.
+# More than 8 series reuse the 8 colours in turn.
 load system("dirname '".ARG0."'")."/common.gp"
 if (!exists("T")) T = 3
 if (!exists("fig")) fig = "schemes_circulation"
@@ -63,11 +64,11 @@ caption_width = 170
 @CAPTION
 @CAPTION_MARGIN
 plot \
-  for [k = 1:ns] dat index blk[k] using 1:4 with lines dt 3 lw 1.0 lc rgb colour[k] notitle, \
-  for [k = 1:ns] dat index blk[k] using 1:($5 == 1 ? $4 : 1/0) with points pt 7 ps 1.4 lc rgb colour[k] \
+  for [k = 1:ns] dat index blk[k] using 1:4 with lines dt 3 lw 1.0 lc rgb colour[(k - 1) % 8 + 1] notitle, \
+  for [k = 1:ns] dat index blk[k] using 1:($5 == 1 ? $4 : 1/0) with points pt 7 ps 1.4 lc rgb colour[(k - 1) % 8 + 1] \
       title fit_title(label_of(k), ord[k], nu[k], nu[k] + ndr[k]) noenhanced, \
-  for [k = 1:ns] dat index blk[k] using 1:($5 == 0 ? $4 : 1/0) with points pt 6 ps 1.6 lw 1.5 lc rgb colour[k] notitle, \
-  for [k = 1:ns] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.8 lc rgb colour[k] notitle, \
+  for [k = 1:ns] dat index blk[k] using 1:($5 == 0 ? $4 : 1/0) with points pt 6 ps 1.6 lw 1.5 lc rgb colour[(k - 1) % 8 + 1] notitle, \
+  for [k = 1:ns] [x = fx0[k] : fx1[k]] '+' using (x):(fitline(k, x)) with lines lw 1.8 lc rgb colour[(k - 1) % 8 + 1] notitle, \
   NaN with lines lw 1.8 lc rgb "black" title "solid lines: least-squares fits |e| = C M^{-p}", \
   NaN with points pt 6 ps 1.6 lw 1.5 lc rgb "black" title (any_dropped > 0 ? "open symbols: dropped by the fit" : "")
 unset output
