@@ -33,6 +33,7 @@ kelvin_test(test_sph_kernels unit)
 kelvin_test(test_sph_model unit)
 kelvin_test(test_sph_circulation unit)
 kelvin_test(test_xsph unit)
+kelvin_test(test_disorder regression)
 kelvin_test(test_integrators unit)
 target_link_libraries(test_integrators PRIVATE Eigen3::Eigen)  # the only user of Eigen: the step map's Jacobian
 kelvin_test(test_config unit)

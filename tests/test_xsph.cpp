@@ -7,7 +7,8 @@
 //       the loop that moves like the particles converges to a non-zero limit (its circulation is
 //       not conserved), and the energy error grows;
 //   (d) the SPH noise energy is zero for a uniform velocity and equals its brute-force value;
-//   (e) bad values of sph.xsph_eps are refused, naming the key.
+//   (e) bad values of sph.xsph_eps are refused, naming the key;
+//   (f) the xsph study at smoke size: every gate verdict as its recipe expects.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,6 +22,7 @@
 #include "solver/diagnostics/diagnostics.hpp"
 #include "solver/sph/sph_model.hpp"
 #include "solver/sph/xsph.hpp"
+#include "study_support.hpp"
 #include "tests/test_support.hpp"
 
 namespace {
@@ -231,3 +233,16 @@ TEST(XsphConfig, BadValuesAreRefusedNamingTheKey) {
 }
 
 }  // namespace
+
+// The xsph study at smoke size (64^2 particles, M = 800 ... 12800, t = 0.01 and 0.02): every gate
+// verdict as the recipe expects, i.e. the eq. 4.1 loop passes order and defect at every eps, and the
+// particles' loops (momentum and drift) fail the defect check at every eps > 0.
+TEST(XsphSmoke, EveryGateVerdictAsExpected) {
+  const kelvin::study::StudyResult r = kelvin::testing::run_smoke_study("xsph");
+  EXPECT_TRUE(r.gate_ok());
+  ASSERT_EQ(r.gate.size(), 10u);
+  for (const auto& g : r.gate) {
+    const bool particles_loop = g.variant.find("momentum") != std::string::npos || g.variant.find("drift") != std::string::npos;
+    EXPECT_EQ(g.passed, !particles_loop) << g.variant << ": " << g.detail;
+  }
+}
