@@ -13,12 +13,14 @@ echo
 echo "| study | commit of the run | binary | study or config hash | SIMD target | threads |"
 echo "|---|---|---|---|---|---|"
 g() { grep -m1 "^# $1:" "$2" | sed "s/^# $1: //" || true; }
-for s in sph-circulation integrators-circulation alpha nonrotating; do
+for s in sph-circulation integrators-circulation alpha nonrotating xsph; do
   f=reports/$s/fits.csv
   echo "| [\`$s\`]($s/report.md) | $(g commit $f) | $(g binary $f) | $(g study_hash $f) | $(g simd_target $f) | $(g threads $f) |"
 done
 f=reports/av-loops/run/circulation.csv
 echo "| [\`av-loops\`](av-loops/summary.md) (viscous run) | $(g commit $f) | (not in run files) | $(g config_hash $f) | $(g simd_target $f) | $(g threads $f) |"
+f=reports/disorder/wendland_c2/pv.csv
+echo "| [\`disorder\`](disorder/summary.md) (Wendland C2 run; the other runs alike) | $(g commit $f) | (not in run files) | $(g config_hash $f) | $(g simd_target $f) | $(g threads $f) |"
 echo
 echo "The StaysOnParticle and Viscosity numbers come from \`build/tests/test_sph_circulation\` (its [ measured ] lines);"
 echo "the HPM circulation row also from [\`circulation\`](circulation/report.md)."
