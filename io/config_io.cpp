@@ -489,6 +489,11 @@ const std::vector<Key>& schema() {
        "Vortices: centres c_v as [[x, y], ...].",
        [](RunConfig& c, const Value& v) { c.initial.centres = v.pairs; },
        [](const RunConfig& c) { return pairs_json(c.initial.centres); }},
+      {"initial", "balance_f0", Type::real, "0", "1/time", any(), {},
+       "Vortices: the Coriolis parameter of their QG inversion and geostrophic velocity, u = (c0/balance_f0) J grad h; "
+       "0: physics.f0. With physics.f0 = 0 the vortices start out of balance in a non-rotating run.",
+       [](RunConfig& c, const Value& v) { c.initial.balance_f0 = v.real; },
+       [](const RunConfig& c) -> nlohmann::json { return c.initial.balance_f0; }},
       {"initial", "amplitude", Type::real, "1e-4", "length", any(), {},
        "Wave: depth h = H + amplitude cos(k . x); |amplitude| < H.",
        [](RunConfig& c, const Value& v) { c.initial.amplitude = v.real; },
@@ -1150,10 +1155,10 @@ void resolve(Walk& w, const Reader& rd) {
 
   // Initial condition.
   if ((c.initial.kind == InitialKind::two_vortex || c.initial.kind == InitialKind::gaussian_vortex) &&
-      c.physics.f0 == 0)
+      c.physics.f0 == 0 && c.initial.balance_f0 == 0)
     fail_at("physics.f0", "initial.kind = \"" + kind +
                               "\" requires physics.f0 != 0 (the vortices are in quasi-geostrophic balance, "
-                              "u = (c0/f0) J grad h); got physics.f0 = 0");
+                              "u = (c0/f0) J grad h) or initial.balance_f0 != 0; got physics.f0 = 0");
   if ((c.initial.kind == InitialKind::two_vortex || c.initial.kind == InitialKind::gaussian_vortex ||
        c.initial.kind == InitialKind::wave) &&
       !c.physics.periodic)

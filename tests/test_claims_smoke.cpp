@@ -6,7 +6,8 @@
 //   integrators-circulation: the three splittings pass order, defect and dt-consistency; the
 //                            midpoint-Coriolis control fails with a defect that scales as dt^2;
 //   alpha:                   HPM passes the gate at every alpha = 0 ... 4 dx;
-//   nonrotating:             f0 = 0 Taylor-Green: second order in M for HPM and for SPH inside its window.
+//   nonrotating:             f0 = 0 Taylor-Green and the two vortices (out of balance): second order in M
+//                            with a zero limit for HPM and for SPH inside its window.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -83,7 +84,7 @@ TEST(ClaimsSmoke, NonRotatingTheorem) {
     EXPECT_TRUE(within(a.fit, 1.8, 2.2)) << a.series.variant << ": order " << a.fit.order << " " << a.fit.note;
     EXPECT_EQ(a.limit.status, LimitStatus::consistent) << a.series.variant << ": " << a.limit.note;
   }
-  EXPECT_EQ(checked, 4);
+  EXPECT_EQ(checked, 8);  // 4 Taylor-Green, 4 vortex series
 }
 
 }  // namespace

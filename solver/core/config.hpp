@@ -66,6 +66,11 @@ struct InitialOptions {
   double U0 = 1.0;
   int k_mode = 1;
   TracerVelocity tracer_velocity = TracerVelocity::automatic;
+  // The Coriolis parameter of the vortices' QG inversion and geostrophic velocity; 0: physics.f0.
+  // Set with physics.f0 = 0 it starts the vortex cases out of balance in a non-rotating run (the
+  // circulation theorem needs no balance, docs/method.md section 4).
+  double balance_f0 = 0.0;
+  double balance_f0_or(double f0) const { return balance_f0 != 0.0 ? balance_f0 : f0; }
 };
 
 struct RingSpec {

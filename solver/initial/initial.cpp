@@ -21,7 +21,8 @@ VortexDepth::VortexDepth(const Physics& phys, const InitialOptions& opt) : phys_
   K_ = k_needed >= 1 ? (k_needed < 512 ? static_cast<int>(k_needed) : 512) : 1;
   const int w = 2 * K_ + 1;
   coef_.assign(static_cast<std::size_t>(w) * w, {0.0, 0.0});
-  const double LR2 = phys.c0 * phys.H / (phys.f0 * phys.f0);
+  const double f0 = opt.balance_f0_or(phys.f0);  // the balance's Coriolis parameter
+  const double LR2 = phys.c0 * phys.H / (f0 * f0);
   const double s2 = opt.sigma * opt.sigma;
   const double ghat0 = kTwoPi * s2 / (phys.L * phys.L);  // Fourier coefficient of G at k = 0
   for (int mx = -K_; mx <= K_; ++mx)
@@ -30,8 +31,8 @@ VortexDepth::VortexDepth(const Physics& phys, const InitialOptions& opt) : phys_
       const double kx = kk * mx, ky = kk * my, k2 = kx * kx + ky * ky;
       std::complex<double> shift = 0;
       for (const auto& c : opt.centres) shift += std::polar(1.0, -(kx * c[0] + ky * c[1]));
-      const std::complex<double> qhat = opt.q_amp * phys.f0 * ghat0 * std::exp(-0.5 * s2 * k2) * shift;
-      coef_[static_cast<std::size_t>(mx + K_) * w + (my + K_)] = -(phys.f0 / phys.c0) * qhat / (k2 + 1.0 / LR2);
+      const std::complex<double> qhat = opt.q_amp * f0 * ghat0 * std::exp(-0.5 * s2 * k2) * shift;
+      coef_[static_cast<std::size_t>(mx + K_) * w + (my + K_)] = -(f0 / phys.c0) * qhat / (k2 + 1.0 / LR2);
     }
   ex_.resize(w);
   ey_.resize(w);
@@ -205,7 +206,7 @@ void set_initial_velocities(const RunConfig& cfg, Model& model, Particles& massi
     // Geostrophic balance with the model's own depth: f0 J u = -c0 grad hbar => u = (c0/f0) J grad hbar;
     // smooth tracers: the same balance with the analytic depth h0 = H + eta (grad h0 = grad eta).
     model.update(massive);
-    const double s = cfg.physics.c0 / cfg.physics.f0;
+    const double s = cfg.physics.c0 / cfg.initial.balance_f0_or(cfg.physics.f0);
     const bool smooth = tracer_velocity_is_smooth(cfg);
     std::optional<VortexDepth> vortex;
     if (smooth) vortex.emplace(cfg.physics, cfg.initial);
