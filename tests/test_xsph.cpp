@@ -2,7 +2,8 @@
 //   (a) SphModel::mean_velocity is u-bar of eq. 3.4: a uniform velocity is reproduced (partition
 //       of unity), and the cell-list gather agrees with the brute-force pair loop;
 //   (b) the midpoint drift of R with eps = 0 installed is the inertial circle of plain R to
-//       round-off, and its one-step error is third order in tau (the rule is second order);
+//       round-off, and its one-step error is third order in tau (the rule is second order); a tracer
+//       started on a particle stays on it when it moves like the particles, not under eq. 4.1;
 //   (c) a run with eps > 0: the loop of tracers that follow eq. 4.1 still converges to zero in M,
 //       the loop that moves like the particles converges to a non-zero limit (its circulation is
 //       not conserved), and the energy error grows;
@@ -152,6 +153,42 @@ TEST(XsphDrift, MidpointRuleIsSecondOrder) {
   for (int i = 0; i < 2; ++i) {
     EXPECT_GT(err[i] / err[i + 1], 6.0);  // 8 for O(tau^3); a first-order rule gives 4
     EXPECT_LT(err[i] / err[i + 1], 10.0);
+  }
+}
+
+// A tracer started on a particle with its velocity: with sph.xsph_loop = "momentum" it moves like the
+// particle (the same drift velocity, its force by the gather instead of the pair sweep: round-off,
+// amplified at the particle-scale rate as in plain SPH, StaysOnParticle in test_sph_circulation.cpp);
+// with "interpolated" (eq. 4.1) it leaves the particle from the first step by eps (u-bar - u) dt.
+TEST(XsphDrift, ParticlesLoopTracerStaysOnItsParticle) {
+  RunConfig c = sph_two_vortex(64);
+  c.rings.clear();
+  for (const bool with_particles : {true, false}) {
+    Sim sim(c);
+    XsphDrift xs(c.physics, c.sph, c.physics.L / c.n_side, 0.5);
+    const std::vector<std::size_t> on = {0, 517, 1111, 2080, 3001, 4000};
+    Particles& t = sim.tr.p;
+    t.resize(on.size(), false);
+    for (std::size_t i = 0; i < on.size(); ++i) {
+      t.x[i] = sim.p.x[on[i]];
+      t.y[i] = sim.p.y[on[i]];
+      t.u[i] = sim.p.u[on[i]];
+      t.v[i] = sim.p.v[on[i]];
+    }
+    sim.sys = std::make_unique<System>(c.physics, *sim.model, sim.p, sim.tr, c.controls);
+    sim.sys->drift_velocity = &xs;
+    sim.sys->drift_tracers = with_particles;
+    sim.steps(find_integrator("strang"), c.dt, 40);  // t = 0.1
+    double d = 0;
+    for (std::size_t i = 0; i < on.size(); ++i)
+      d = std::max(d, std::hypot(c.physics.min_image(t.x[i] - sim.p.x[on[i]]),
+                                 c.physics.min_image(t.y[i] - sim.p.y[on[i]])));
+    std::printf("[ measured ] eps 0.5, tracers %s: largest tracer-particle distance at t = 0.1: %.2e\n",
+                with_particles ? "like the particles" : "by eq. 4.1", d);
+    if (with_particles)
+      EXPECT_LT(d, 1e-11);  // plain SPH: 2.3e-13 at t = 0.25 from a round-off seed
+    else
+      EXPECT_GT(d, 1e-7);
   }
 }
 
