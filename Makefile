@@ -8,7 +8,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
 # The studies of reports/: `make study` runs them all at report size, `make study-NAME`
 # one of them. Cases run as separate make targets: `make -j2 study` uses both cores.
-STUDIES := circulation energy schemes controls pv pv-ppc patch-pv resolution n-fixed-alpha n-joint n-fixed-ratio stability-map quadrature merger sph-circulation integrators-circulation alpha nonrotating av-loops
+STUDIES := circulation energy schemes controls pv pv-ppc patch-pv resolution n-fixed-alpha n-joint n-fixed-ratio stability-map quadrature merger sph-circulation integrators-circulation alpha nonrotating av-loops xsph disorder
 
 all: build
 
@@ -119,6 +119,14 @@ adapt-merger: build
 	grep -v '^#' reports/merger/adapt_iteration1.txt | sed 's/^/--set\n/' | xargs -d '\n' \
 	  $(BUILD)/kelvin run studies/two_vortex.toml --out $(MERGER_PILOT)/pilot1 -q $(MERGER_SETS)
 	$(BUILD)/kelvin adapt $(MERGER_PILOT)/pilot1 --modes 64 --floor 0.1 --curvature 1 --out reports/merger/adapt_iteration2.txt
+
+# Disorder over time (studies/disorder.toml, a case file): SPH with four kernels and HPM to t = 4, then
+# reports/disorder/summary.md and disorder.png (studies/figures/disorder.sh).
+DISORDER_KERNELS := wendland_c2 cubic_spline gaussian gaussian_c2
+study-disorder: build
+	for k in $(DISORDER_KERNELS); do $(BUILD)/kelvin run studies/disorder.toml --set sph.kernel=$$k --out reports/disorder/$$k -q || exit 1; done
+	$(BUILD)/kelvin run studies/disorder.toml --set method.name=hpm --set time.dt=0.01 --out reports/disorder/hpm -q
+	bash studies/figures/disorder.sh reports/disorder
 
 study: $(addprefix study-,$(STUDIES))
 	$(BUILD)/kelvin report --reports reports

@@ -82,6 +82,13 @@ void resolve(Walk& w, const Reader& rd) {
   if (c.sph.viscous() && c.method != MethodKind::sph)
     fail_at(c.sph.viscosity_alpha != 0 ? "sph.viscosity_alpha" : "sph.viscosity_beta",
             "artificial viscosity (sph.viscosity_alpha, sph.viscosity_beta) requires method.name = \"sph\"");
+  if (c.sph.xsph_eps != 0.0 && c.method != MethodKind::sph)
+    fail_at("sph.xsph_eps", "sph.xsph_eps = " + fmt_num(c.sph.xsph_eps) +
+                                " (XSPH) requires method.name = \"sph\"; got \"" + method + "\" (use 0)");
+  if (c.sph.xsph_eps != 0.0 && c.integrator == "rk4")
+    fail_at("sph.xsph_eps", "sph.xsph_eps = " + fmt_num(c.sph.xsph_eps) +
+                                " (XSPH) moves the positions inside the drift sub-flow, which time.integrator = \"rk4\" "
+                                "does not have: use \"strang\", \"yoshida\" or \"verlet\"");
   if (c.controls.tracers_follow_mean_velocity && c.method != MethodKind::hpm)
     fail_at("controls.tracers_follow_mean_velocity",
             "controls.tracers_follow_mean_velocity = true requires method.name = \"hpm\" (u-bar is spread on the "
@@ -101,10 +108,10 @@ void resolve(Walk& w, const Reader& rd) {
 
   // Initial condition.
   if ((c.initial.kind == InitialKind::two_vortex || c.initial.kind == InitialKind::gaussian_vortex) &&
-      c.physics.f0 == 0)
+      c.physics.f0 == 0 && c.initial.balance_f0 == 0)
     fail_at("physics.f0", "initial.kind = \"" + kind +
                               "\" requires physics.f0 != 0 (the vortices are in quasi-geostrophic balance, "
-                              "u = (c0/f0) J grad h); got physics.f0 = 0");
+                              "u = (c0/f0) J grad h) or initial.balance_f0 != 0; got physics.f0 = 0");
   if ((c.initial.kind == InitialKind::two_vortex || c.initial.kind == InitialKind::gaussian_vortex ||
        c.initial.kind == InitialKind::wave) &&
       !c.physics.periodic)

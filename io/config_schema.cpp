@@ -167,6 +167,27 @@ const std::vector<Key>& schema() {
        "Monaghan's artificial viscosity, quadratic term beta (see sph.viscosity_alpha). Typical: 2 alpha.",
        [](RunConfig& c, const Value& v) { c.sph.viscosity_beta = v.real; },
        [](const RunConfig& c) -> nlohmann::json { return c.sph.viscosity_beta; }},
+      {"sph", "xsph_eps", Type::real, "0", "-", in(0, 1), {},
+       "XSPH (paper section 3, footnote 1; Monaghan 1989): particles drift with (1 - eps) u_k + eps u-bar(X_k), "
+       "u-bar the mass-weighted velocity of eq. 3.4 with the SPH kernel; eps = 1 is the paper's advection with "
+       "u-bar, 0 plain SPH. The drift is taken by the midpoint rule inside R (solver/time/integrators.cpp). Not "
+       "Hamiltonian for eps > 0. SPH only; not with the rk4 integrator.",
+       [](RunConfig& c, const Value& v) { c.sph.xsph_eps = v.real; },
+       [](const RunConfig& c) -> nlohmann::json { return c.sph.xsph_eps; }},
+      {"sph", "xsph_loop", Type::choice, "\"momentum\"", "-", any(), {"momentum", "drift", "interpolated"},
+       "Under XSPH, the loop's tracers: momentum (they move like particles; C_M of their own velocity u), drift "
+       "(they move like particles; C_M of the drift velocity (1 - eps) u + eps u-bar) or interpolated (they "
+       "follow eq. 4.1, X' = u, the field whose circulation the paper's section 4 conserves; C_M of u).",
+       [](RunConfig& c, const Value& v) {
+         c.sph.xsph_loop = v.str == "drift"          ? XsphLoop::drift
+                           : v.str == "interpolated" ? XsphLoop::interpolated
+                                                     : XsphLoop::momentum;
+       },
+       [](const RunConfig& c) -> nlohmann::json {
+         return c.sph.xsph_loop == XsphLoop::drift          ? "drift"
+                : c.sph.xsph_loop == XsphLoop::interpolated ? "interpolated"
+                                                            : "momentum";
+       }},
 
       {"initial", "kind", Type::choice, "\"two_vortex\"", "-", any(),
        {"two_vortex", "gaussian_vortex", "wave", "taylor_green", "rest"},
@@ -193,6 +214,11 @@ const std::vector<Key>& schema() {
        "Vortices: centres c_v as [[x, y], ...].",
        [](RunConfig& c, const Value& v) { c.initial.centres = v.pairs; },
        [](const RunConfig& c) { return pairs_json(c.initial.centres); }},
+      {"initial", "balance_f0", Type::real, "0", "1/time", any(), {},
+       "Vortices: the Coriolis parameter of their QG inversion and geostrophic velocity, u = (c0/balance_f0) J grad h; "
+       "0: physics.f0. With physics.f0 = 0 the vortices start out of balance in a non-rotating run.",
+       [](RunConfig& c, const Value& v) { c.initial.balance_f0 = v.real; },
+       [](const RunConfig& c) -> nlohmann::json { return c.initial.balance_f0; }},
       {"initial", "amplitude", Type::real, "1e-4", "length", any(), {},
        "Wave: depth h = H + amplitude cos(k . x); |amplitude| < H.",
        [](RunConfig& c, const Value& v) { c.initial.amplitude = v.real; },
@@ -484,9 +510,10 @@ std::string config_keys_markdown() {
        "- Exactly one of `output.revolutions` and `output.times` is required; the times must increase and each\n"
        "  be a whole number of steps of `time.dt` (to 1e-9 relative).\n"
        "- Cross-field rules: `method.name = \"hpm\"` requires `domain.boundary = \"periodic\"`; `two_vortex` and\n"
-       "  `gaussian_vortex` and `output.revolutions` require `physics.f0 != 0`; periodic SPH needs the kernel\n"
+       "  `gaussian_vortex` require `physics.f0 != 0` or `initial.balance_f0 != 0`, `output.revolutions` requires\n"
+       "  `physics.f0 != 0`; periodic SPH needs the kernel\n"
        "  support (2 hs, Gaussian 3 hs, hs = h_factor L/n) below L/2; `wave` needs |amplitude| < H and a\n"
-       "  non-zero mode; every initial state needs a depth h0 > 0 (and finite) at every particle (checked when the lattice is\n  built, before any step: the vortices fail it when `initial.q_amp` is too large for physics.H); the vortices and the wave need a periodic domain; each `rings[].sample_M` divides `rings[].M`; `controls.grid_gradient` (and its alias `grid_gradient_force`), `controls.tracers_follow_mean_velocity` and `controls.force_kernel_scale` are HPM only; `sph.viscosity_alpha` and `sph.viscosity_beta` SPH only; a grid-gradient force and a kernel scale other than 1 exclude each other.\n"
+       "  non-zero mode; every initial state needs a depth h0 > 0 (and finite) at every particle (checked when the lattice is\n  built, before any step: the vortices fail it when `initial.q_amp` is too large for physics.H); the vortices and the wave need a periodic domain; each `rings[].sample_M` divides `rings[].M`; `controls.grid_gradient` (and its alias `grid_gradient_force`), `controls.tracers_follow_mean_velocity` and `controls.force_kernel_scale` are HPM only; `sph.viscosity_alpha`, `sph.viscosity_beta` and `sph.xsph_eps` SPH only (XSPH not with `time.integrator = \"rk4\"`); a grid-gradient force and a kernel scale other than 1 exclude each other.\n"
        "- Keys of the other initial conditions are accepted and ignored (so `--set initial.kind=...` works).\n"
        "- `[[rings]]` may repeat; without it the run has no tracer loops. Revolution = 4*pi/|f0|.\n"
        "- The `controls` keys are DELIBERATELY WRONG negative controls (docs/method.md section 7): never for a real result.\n\n";
