@@ -276,4 +276,10 @@ std::string comment_lines(std::string_view prefix, const std::vector<std::pair<s
   return out;
 }
 
+std::string markdown_bullets(const std::vector<std::pair<std::string, std::string>>& pairs) {
+  std::string out;
+  for (const auto& [k, v] : pairs) out += "- **" + markdown_cell(k) + "**: " + markdown_code(v) + "\n";
+  return out;
+}
+
 }  // namespace kelvin::text

@@ -164,4 +164,8 @@ class CsvLine {
 // each, line breaks folded (CSV and gnuplot files: "# ", LaTeX: "% ").
 std::string comment_lines(std::string_view prefix, const std::vector<std::pair<std::string, std::string>>& pairs);
 
+// The same pairs as a Markdown list for a report's provenance section: "- **key**: `value`" each,
+// the key a markdown_cell and the value a markdown_code span.
+std::string markdown_bullets(const std::vector<std::pair<std::string, std::string>>& pairs);
+
 }  // namespace kelvin::text

@@ -237,8 +237,7 @@ std::string format_markdown(const ConvergenceTable& table) {
 
   out += "## Provenance\n\n";
   if (table.provenance().empty()) out += "(none recorded)\n";
-  for (const auto& [k, v] : table.provenance())
-    out += "- **" + text::markdown_cell(k) + "**: " + text::markdown_code(v) + "\n";
+  out += text::markdown_bullets(table.provenance());
   out += "\n";
   for (const std::string& n : table.notes()) out += n + "\n\n";
 

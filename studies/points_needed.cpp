@@ -72,11 +72,8 @@ std::vector<std::pair<std::string, std::string>> format_points_needed(const Poin
     tab.add_row(std::move(c));
   }
   std::string md = "# Points needed: " + table.title() + "\n\n## Provenance\n\n";
-  std::string csv;
-  for (const auto& [k, v] : table.provenance()) {
-    md += "- **" + k + "**: " + text::markdown_code(v) + "\n";
-    csv += "# " + k + ": " + text::one_line(v) + "\n";
-  }
+  md += text::markdown_bullets(table.provenance());
+  std::string csv = text::comment_lines("# ", table.provenance());
   const std::string how =
       "The fewest points M of the study's levels at which |e_M| <= target holds at that M and at every finer "
       "level (the study's own records, ring 0 sub-sampled: the tracers are passive, so every M-th tracer of the "

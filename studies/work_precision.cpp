@@ -313,7 +313,7 @@ std::string work_precision_markdown_rows(const WorkPrecisionTable& t) { return w
 
 std::string format_work_precision_markdown(const WorkPrecisionTable& t) {
   std::string out = "# " + t.title + "\n\n## Provenance\n\n";
-  for (const auto& [k, v] : t.provenance) out += "- **" + k + "**: `" + v + "`\n";
+  out += text::markdown_bullets(t.provenance);
   out += "\n";
   for (const auto& n : t.notes) out += n + "\n\n";
   out +=

@@ -111,6 +111,11 @@ TEST(Text, TheFloatAndTheCommentLinesWrapTheTable) {
             "# commit: abc\n# command: kelvin study\n");
 }
 
+TEST(Text, ProvenanceBulletsEscapeTheKeyAndCodeTheValue) {
+  EXPECT_EQ(markdown_bullets({{"commit", "abc"}, {"a|b", "x `y` | z"}}),
+            "- **commit**: `abc`\n- **a\\|b**: `` x `y` \\| z ``\n");
+}
+
 TEST(Text, ACsvLineJoinsExactNumbersAndIntegers) {
   std::string s = "t,ring,e\n";
   CsvLine line(s);
