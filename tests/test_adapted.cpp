@@ -150,6 +150,35 @@ TEST(AdaptedLoop, SameCirculationAsUniformLaterWithinErrors) {
 // The points stay material: ring 1 is a polyline whose first vertex is exactly tracer k of the
 // adapted ring 0 (a polyline's tracer 0 sits on its first vertex), so the two start at the same
 // bits and must stay at the same bits: tracers are passive and each is moved by the same map.
+// A uniform polyline's tracer m sits at arc length (total m) / M from the first vertex, evaluated
+// in that order as before adapted rings existed, so uniform polyline rings (the av-loops case)
+// keep their bits. Written out here point by point as the plain placement.
+TEST(UniformLoop, PolylineTracersKeepTheirArcLengthPlacementBitwise) {
+  RingSpec r;
+  r.shape = RingShape::polyline;
+  r.points = {{0.1, 0.2}, {0.8, 0.2}, {0.8, 0.9}, {0.1, 0.9}};  // a square of side about 0.7
+  r.M = 1000;
+  r.sample_M = {1000};
+  const Tracers t = make_tracers({r});
+  double cum[5] = {0.0};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto& a = r.points[i];
+    const auto& b = r.points[(i + 1) % 4];
+    cum[i + 1] = cum[i] + std::hypot(b[0] - a[0], b[1] - a[1]);
+  }
+  std::size_t mismatches = 0;
+  for (std::size_t m = 0; m < r.M; ++m) {
+    const double target = cum[4] * static_cast<double>(m) / static_cast<double>(r.M);
+    std::size_t seg = 0;
+    while (seg + 1 < 4 && cum[seg + 1] <= target) ++seg;
+    const auto& a = r.points[seg];
+    const auto& b = r.points[(seg + 1) % 4];
+    const double f = (target - cum[seg]) / (cum[seg + 1] - cum[seg]);
+    mismatches += t.p.x[m] != a[0] + f * (b[0] - a[0]) || t.p.y[m] != a[1] + f * (b[1] - a[1]);
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+
 TEST(AdaptedLoop, TracersAreBitwiseMaterial) {
   RunConfig c = kelvin::testing::small_two_vortex(64, 16);
   c.rings = {circle_ring(256, true)};

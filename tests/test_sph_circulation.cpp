@@ -29,12 +29,7 @@ namespace {
 using namespace kelvin;
 using kelvin::testing::Sim;
 
-RunConfig sph_two_vortex(int n_side = 64) {
-  RunConfig c = kelvin::testing::small_two_vortex(n_side, 16);
-  c.method = MethodKind::sph;
-  c.dt = 0.0025;
-  return c;
-}
+RunConfig sph_two_vortex(int n_side = 64) { return kelvin::testing::small_sph_two_vortex(n_side); }
 
 TEST(TracerVelocity, GradEtaMatchesFiniteDifferences) {
   const RunConfig c = sph_two_vortex();

@@ -48,4 +48,12 @@ inline RunConfig small_two_vortex(int n_side = 64, int grid = 16) {
   return c;
 }
 
+// The same case run by SPH (its default kernel) at dt = 0.0025, the SPH studies' step.
+inline RunConfig small_sph_two_vortex(int n_side = 64) {
+  RunConfig c = small_two_vortex(n_side, 16);
+  c.method = MethodKind::sph;
+  c.dt = 0.0025;
+  return c;
+}
+
 }  // namespace kelvin::testing

@@ -32,9 +32,7 @@ using namespace kelvin;
 using kelvin::testing::Sim;
 
 RunConfig sph_two_vortex(int n_side = 32) {
-  RunConfig c = kelvin::testing::small_two_vortex(n_side, 16);
-  c.method = MethodKind::sph;
-  c.dt = 0.0025;
+  RunConfig c = kelvin::testing::small_sph_two_vortex(n_side);
   c.pv = false;
   return c;
 }

@@ -47,9 +47,10 @@ void place_polyline(const RingSpec& s, const std::vector<double>& lab, Particles
   if (!(total > 0)) throw std::invalid_argument("a polyline ring has zero length");
   std::size_t seg = 0;
   for (std::size_t m = 0; m < s.M; ++m) {
-    // (the uniform fraction m / M as before, so uniform polylines keep their bits)
-    const double frac = s.adapted ? lab[m] / (2 * std::numbers::pi) : static_cast<double>(m) / static_cast<double>(s.M);
-    const double target = total * frac;
+    // Uniform: the arc length total m / M, evaluated (total m) / M as it always was, so uniform
+    // polylines keep their bits; adapted: total times the label's fraction of 2 pi.
+    const double target = s.adapted ? total * (lab[m] / (2 * std::numbers::pi))
+                                    : total * static_cast<double>(m) / static_cast<double>(s.M);
     while (seg + 1 < nv && cum[seg + 1] <= target) ++seg;
     const auto& a = v[seg];
     const auto& b = v[(seg + 1) % nv];
