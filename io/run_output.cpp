@@ -194,29 +194,31 @@ RunOutputs render_run_outputs(const RunRecord& rec, const Provenance& prov) {
   o.circulation_csv = render_circulation(rec, prov);
   o.loops_csv = render_loops(rec, prov);
   if (!rec.pv.empty()) {
-    o.pv_csv = csv_preamble(rec, prov,
-                            "pv: PV of the mass-weighted velocity u-bar (eq. 3.4), a noise and resolution "
-                            "diagnostic, not the conserved field (patch_pv.csv): its drift at the particles "
-                            "(relative to the PV anomaly scale), generalised enstrophies (Q - Q(0)) / Q(0) "
-                            "of interpolated particle values and of the grid; see solver/diagnostics/pv.hpp");
-    o.pv_csv = with_rows(std::move(o.pv_csv), pv_csv_header(), rec.pv, pv_csv_row);
-    o.pv_loops_csv = csv_preamble(rec, prov,
-                                  "pv_loops: Stokes check per loop with the u-bar PV, relative mismatches against C_M; "
-                                  "particles inside each loop; see solver/diagnostics/pv.hpp");
-    o.pv_loops_csv = with_rows(std::move(o.pv_loops_csv), pv_loops_csv_header(), rec.pv, pv_loops_csv_rows);
+    o.pv_csv = with_rows(csv_preamble(rec, prov,
+                                      "pv: PV of the mass-weighted velocity u-bar (eq. 3.4), a noise and resolution "
+                                      "diagnostic, not the conserved field (patch_pv.csv): its drift at the particles "
+                                      "(relative to the PV anomaly scale), generalised enstrophies (Q - Q(0)) / Q(0) "
+                                      "of interpolated particle values and of the grid; see solver/diagnostics/pv.hpp"),
+                         pv_csv_header(), rec.pv, pv_csv_row);
+    o.pv_loops_csv =
+        with_rows(csv_preamble(rec, prov,
+                               "pv_loops: Stokes check per loop with the u-bar PV, relative mismatches against C_M; "
+                               "particles inside each loop; see solver/diagnostics/pv.hpp"),
+                  pv_loops_csv_header(), rec.pv, pv_loops_csv_rows);
   }
   if (!rec.patch_pv.empty()) {
-    o.patch_pv_csv = csv_preamble(rec, prov,
-                                  "patch_pv: PV of the conserved field q = C_cell / (h_o da^2) per label "
-                                  "cell of the tracer patch, its drift, enstrophies, |X_a| and the two depths "
-                                  "h_o/|X_a| and hbar; see solver/diagnostics/patch_pv.hpp");
-    o.patch_pv_csv = with_rows(std::move(o.patch_pv_csv), patch_pv_csv_header(), rec.patch_pv, patch_pv_csv_rows);
-    o.patch_cells_csv = csv_preamble(rec, prov,
-                                     "patch_cells: every label cell of the finest patch resolution: "
-                                     "circulation, |X_a|, h = h_o/|X_a|, hbar, q, q - q(0)");
-    o.patch_cells_csv =
-        with_rows(std::move(o.patch_cells_csv), patch_cells_csv_header(), rec.patch_pv,
-                  [&](const PatchPvSample& p) { return patch_cells_csv_rows(p, rec.config.patch.cells); });
+    o.patch_pv_csv =
+        with_rows(csv_preamble(rec, prov,
+                               "patch_pv: PV of the conserved field q = C_cell / (h_o da^2) per label "
+                               "cell of the tracer patch, its drift, enstrophies, |X_a| and the two depths "
+                               "h_o/|X_a| and hbar; see solver/diagnostics/patch_pv.hpp"),
+                  patch_pv_csv_header(), rec.patch_pv, patch_pv_csv_rows);
+    o.patch_cells_csv = with_rows(csv_preamble(rec, prov,
+                                               "patch_cells: every label cell of the finest patch resolution: "
+                                               "circulation, |X_a|, h = h_o/|X_a|, hbar, q, q - q(0)"),
+                                  patch_cells_csv_header(), rec.patch_pv, [&](const PatchPvSample& p) {
+                                    return patch_cells_csv_rows(p, rec.config.patch.cells);
+                                  });
   }
   // NaN and infinities become null (JSON has no such numbers); error_handler replace guards
   // against invalid UTF-8 in strings such as the command line.
